@@ -1,0 +1,35 @@
+"""The FastAPI application."""
+
+from __future__ import annotations
+
+import logging
+
+from fastapi import FastAPI
+
+from tracklabel.api import auth, datasets, health, videos, workers
+from tracklabel.api.errors import install_error_handlers
+from tracklabel.api.frontend import install_frontend
+from tracklabel.db import Database
+from tracklabel.media.storage import MediaStore
+from tracklabel.settings import Settings, get_settings
+
+
+def create_app(settings: Settings | None = None, db: Database | None = None) -> FastAPI:
+    settings = settings or get_settings()
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s")
+    app = FastAPI(
+        title="Tracklabel",
+        version="0.1.0",
+        openapi_url="/api/openapi.json",
+        docs_url="/api/docs",
+        redoc_url=None,
+    )
+    app.state.settings = settings
+    app.state.db = db or Database(settings.database_url)
+    settings.media_root.mkdir(parents=True, exist_ok=True)
+    app.state.store = MediaStore(settings.media_root)
+    install_error_handlers(app)
+    for router in (health.router, auth.router, workers.router, datasets.router, videos.router):
+        app.include_router(router)
+    install_frontend(app, settings.frontend_dist)
+    return app

@@ -1,0 +1,56 @@
+from __future__ import annotations
+
+from fastapi import APIRouter, Request, Response, status
+
+from tracklabel.api.deps import SESSION_COOKIE, AuthDep, SessionDep, SettingsDep
+from tracklabel.api.schemas import LoginIn, SessionOut, UserOut, WorkerLinkIn
+from tracklabel.auth import service
+from tracklabel.auth.service import IssuedSession
+from tracklabel.settings import Settings
+
+router = APIRouter(prefix="/api/auth", tags=["auth"])
+
+
+def _set_cookie(response: Response, settings: Settings, issued: IssuedSession) -> SessionOut:
+    response.set_cookie(
+        SESSION_COOKIE,
+        issued.token,
+        max_age=settings.session_days * 86400,
+        httponly=True,
+        samesite="lax",
+        secure=settings.cookie_secure,
+        path="/",
+    )
+    return SessionOut(user=UserOut.model_validate(issued.user), csrf_token=issued.csrf_token)
+
+
+@router.post("/login")
+def login(
+    body: LoginIn, response: Response, session: SessionDep, settings: SettingsDep
+) -> SessionOut:
+    user = service.authenticate(session, body.username, body.password)
+    return _set_cookie(
+        response, settings, service.start_session(session, user, settings.session_days)
+    )
+
+
+@router.post("/worker-link")
+def worker_link(
+    body: WorkerLinkIn, response: Response, session: SessionDep, settings: SettingsDep
+) -> SessionOut:
+    user = service.worker_from_link(session, settings.secret_key, body.token)
+    return _set_cookie(
+        response, settings, service.start_session(session, user, settings.session_days)
+    )
+
+
+@router.get("/me")
+def me(auth: AuthDep) -> SessionOut:
+    user, auth_session = auth
+    return SessionOut(user=UserOut.model_validate(user), csrf_token=auth_session.csrf_token)
+
+
+@router.post("/logout", status_code=status.HTTP_204_NO_CONTENT)
+def logout(request: Request, response: Response, auth: AuthDep, session: SessionDep) -> None:
+    service.end_session(session, request.cookies[SESSION_COOKIE])
+    response.delete_cookie(SESSION_COOKIE, path="/")

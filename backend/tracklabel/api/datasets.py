@@ -1,0 +1,85 @@
+from __future__ import annotations
+
+from fastapi import APIRouter, Request, status
+from starlette.concurrency import run_in_threadpool
+
+from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
+from tracklabel.api.schemas import DatasetIn, DatasetOut, IngestOut, VideoOut
+from tracklabel.api.uploads import receive_upload
+from tracklabel.media import repository, service
+
+router = APIRouter(prefix="/api/datasets", tags=["datasets"])
+
+
+@router.get("")
+def list_datasets(_user: StaffUser, session: SessionDep) -> list[DatasetOut]:
+    return [
+        DatasetOut(id=d.id, name=d.name, created_at=d.created_at, video_count=n)
+        for d, n in repository.list_datasets_with_counts(session)
+    ]
+
+
+@router.post("", status_code=status.HTTP_201_CREATED)
+def create_dataset(body: DatasetIn, _admin: AdminUser, session: SessionDep) -> DatasetOut:
+    d = service.create_dataset(session, body.name)
+    return DatasetOut(id=d.id, name=d.name, created_at=d.created_at, video_count=0)
+
+
+@router.get("/{dataset_id}")
+def get_dataset(dataset_id: int, _user: StaffUser, session: SessionDep) -> DatasetOut:
+    d = service.get_dataset(session, dataset_id)
+    n = repository.count_videos(session, d.id)
+    return DatasetOut(id=d.id, name=d.name, created_at=d.created_at, video_count=n)
+
+
+@router.get("/{dataset_id}/videos")
+def list_videos(dataset_id: int, _user: StaffUser, session: SessionDep) -> list[VideoOut]:
+    service.get_dataset(session, dataset_id)
+    return [VideoOut.model_validate(v) for v in repository.list_videos(session, dataset_id)]
+
+
+@router.post(
+    "/{dataset_id}/videos",
+    status_code=status.HTTP_201_CREATED,
+    openapi_extra={
+        "requestBody": {
+            "required": True,
+            "content": {
+                "multipart/form-data": {
+                    "schema": {
+                        "type": "object",
+                        "required": ["file"],
+                        "properties": {
+                            "file": {"type": "string", "format": "binary"},
+                            "name": {"type": "string"},
+                            "fps": {"type": "number"},
+                        },
+                    }
+                }
+            },
+        }
+    },
+)
+async def upload_video(
+    dataset_id: int,
+    request: Request,
+    _admin: AdminUser,
+    session: SessionDep,
+    settings: SettingsDep,
+    store: StoreDep,
+) -> IngestOut:
+    """Upload a video file or a .zip of ``<int>.jpg|png`` frames; it is decoded at once."""
+    dataset = await run_in_threadpool(service.get_dataset, session, dataset_id)
+    async with receive_upload(request, store, settings.max_upload_bytes) as upload:
+        result = await run_in_threadpool(
+            service.ingest,
+            session,
+            store,
+            dataset,
+            upload.path,
+            service.IngestOptions(settings.jpeg_quality, settings.max_upload_bytes),
+            name=upload.name,
+            source_name=upload.filename,
+            fps=upload.fps,
+        )
+    return IngestOut(video=VideoOut.model_validate(result.video), warnings=result.warnings)

@@ -1,0 +1,107 @@
+"""Receiving an uploaded file under a hard size limit, without trusting its name."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from dataclasses import dataclass
+from pathlib import Path, PurePosixPath, PureWindowsPath
+
+from starlette.datastructures import UploadFile
+from starlette.requests import Request
+from starlette.types import Message, Receive
+
+from tracklabel.errors import InvalidInput, PayloadTooLarge, UnsupportedMedia
+from tracklabel.media.decode import VIDEO_SUFFIXES
+from tracklabel.media.storage import MediaStore
+
+ACCEPTED_SUFFIXES = VIDEO_SUFFIXES | {".zip"}
+# Room for the multipart envelope and the small text fields around the file.
+MULTIPART_OVERHEAD = 64 * 1024
+
+
+@dataclass(frozen=True)
+class Upload:
+    path: Path
+    filename: str
+    name: str | None
+    fps: float | None
+
+
+def _too_large(limit: int) -> PayloadTooLarge:
+    return PayloadTooLarge(f"the upload is over the limit of {limit / 1e6:.1f} MB")
+
+
+def _limited(receive: Receive, limit: int) -> Receive:
+    seen = 0
+
+    async def wrapped() -> Message:
+        nonlocal seen
+        message = await receive()
+        if message["type"] == "http.request":
+            seen += len(message.get("body", b""))
+            if seen > limit:
+                raise _too_large(limit - MULTIPART_OVERHEAD)
+        return message
+
+    return wrapped
+
+
+def _clean_filename(raw: str | None) -> str:
+    # Browsers send a bare name, but some tools send a path; keep only the last part.
+    name = PureWindowsPath(PurePosixPath(raw or "").name).name.strip()
+    return "".join(c for c in name if c.isprintable())[:255]
+
+
+@asynccontextmanager
+async def receive_upload(request: Request, store: MediaStore, limit: int) -> AsyncIterator[Upload]:
+    declared = request.headers.get("content-length")
+    if declared and declared.isdigit() and int(declared) > limit + MULTIPART_OVERHEAD:
+        raise _too_large(limit)
+    limited = Request(request.scope, _limited(request.receive, limit + MULTIPART_OVERHEAD))
+    form = await limited.form(max_files=1, max_fields=10)
+    target: Path | None = None
+    try:
+        file = form.get("file")
+        if not isinstance(file, UploadFile):
+            raise InvalidInput("send the video in a form field named 'file'", code="no_file")
+        filename = _clean_filename(file.filename)
+        suffix = Path(filename).suffix.lower()
+        if suffix not in ACCEPTED_SUFFIXES:
+            accepted = ", ".join(sorted(s.lstrip(".") for s in ACCEPTED_SUFFIXES))
+            raise UnsupportedMedia(
+                f"{filename or 'the file'} is not a video or a frame archive (accepted: {accepted})"
+            )
+        target = store.new_upload_path(suffix)
+        written = 0
+        with target.open("wb") as out:
+            while chunk := await file.read(1 << 20):
+                written += len(chunk)
+                if written > limit:
+                    raise _too_large(limit)
+                out.write(chunk)
+        if written == 0:
+            raise InvalidInput(f"{filename} is empty", code="not_decodable")
+        yield Upload(target, filename, _text(form.get("name")), _fps(form.get("fps")))
+    finally:
+        await form.close()
+        if target is not None:
+            target.unlink(missing_ok=True)
+
+
+def _text(value: object) -> str | None:
+    return value.strip() or None if isinstance(value, str) else None
+
+
+def _fps(value: object) -> float | None:
+    text = _text(value)
+    if text is None:
+        return None
+    try:
+        fps = float(text)
+    except ValueError as exc:
+        raise InvalidInput(f"fps {text!r} is not a number") from exc
+    if not math.isfinite(fps):
+        raise InvalidInput("fps must be a finite number")
+    return fps

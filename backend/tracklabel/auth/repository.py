@@ -1,0 +1,45 @@
+"""Queries for users and sessions."""
+
+from __future__ import annotations
+
+import datetime as dt
+
+from sqlalchemy import delete, select
+from sqlalchemy.orm import Session
+
+from tracklabel.auth.models import AuthSession, Role, User
+
+
+def get_user(session: Session, user_id: int) -> User | None:
+    return session.get(User, user_id)
+
+
+def get_user_by_username(session: Session, username: str) -> User | None:
+    return session.scalar(select(User).where(User.username == username))
+
+
+def get_user_by_external_id(session: Session, platform: str, external_id: str) -> User | None:
+    return session.scalar(
+        select(User).where(User.platform == platform, User.external_id == external_id)
+    )
+
+
+def list_users(session: Session, role: Role | None = None) -> list[User]:
+    stmt = select(User).order_by(User.id)
+    if role is not None:
+        stmt = stmt.where(User.role == role)
+    return list(session.scalars(stmt))
+
+
+def get_live_session(session: Session, session_id: str, now: dt.datetime) -> AuthSession | None:
+    return session.scalar(
+        select(AuthSession).where(AuthSession.id == session_id, AuthSession.expires_at > now)
+    )
+
+
+def delete_session(session: Session, session_id: str) -> None:
+    session.execute(delete(AuthSession).where(AuthSession.id == session_id))
+
+
+def delete_expired_sessions(session: Session, now: dt.datetime) -> None:
+    session.execute(delete(AuthSession).where(AuthSession.expires_at <= now))

@@ -1,0 +1,22 @@
+"""Every mapped class, imported in one place so Alembic and the app see the full schema."""
+
+from tracklabel.auth.models import AuthSession, Role, User
+from tracklabel.db import Base
+from tracklabel.media.models import Dataset, Video, VideoObject
+from tracklabel.tasks.models import Lease, Task
+from tracklabel.tracks.models import Query, Track, TrackRevision
+
+__all__ = [
+    "AuthSession",
+    "Base",
+    "Dataset",
+    "Lease",
+    "Query",
+    "Role",
+    "Task",
+    "Track",
+    "TrackRevision",
+    "User",
+    "Video",
+    "VideoObject",
+]

@@ -1,0 +1,57 @@
+"""One settings class for the whole application (env prefix ``TRACKLABEL_``)."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field, model_validator
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+# Known publicly (it is in the source), so it is only acceptable while developing.
+DEFAULT_SECRET = "tracklabel-development-secret-change-me"
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="TRACKLABEL_", env_file=None, extra="ignore")
+
+    env: Literal["development", "test", "production"] = "development"
+    var_dir: Path = REPO_ROOT / "var"
+    database_url: str = ""
+    media_dir: Path | None = None
+    secret_key: str = DEFAULT_SECRET
+    max_upload_bytes: int = Field(default=2 * 1024**3, gt=0)
+    jpeg_quality: int = Field(default=92, ge=10, le=100)
+    session_days: int = Field(default=14, gt=0)
+    frontend_dist: Path = REPO_ROOT / "frontend" / "dist"
+    cookie_secure: bool = False
+
+    @model_validator(mode="after")
+    def _fill_defaults(self) -> Settings:
+        if not self.database_url:
+            self.database_url = f"sqlite:///{self.var_dir / 'tracklabel.sqlite3'}"
+        if self.media_dir is None:
+            self.media_dir = self.var_dir / "media"
+        if self.env == "production" and self.secret_key == DEFAULT_SECRET:
+            raise ValueError(
+                "TRACKLABEL_SECRET_KEY must be set to a private value outside development"
+            )
+        if self.env == "production" and len(self.secret_key) < 32:
+            raise ValueError("TRACKLABEL_SECRET_KEY must be at least 32 characters in production")
+        return self
+
+    @property
+    def media_root(self) -> Path:
+        assert self.media_dir is not None
+        return self.media_dir
+
+    @property
+    def is_sqlite(self) -> bool:
+        return self.database_url.startswith("sqlite")
+
+
+@lru_cache
+def get_settings() -> Settings:
+    return Settings()
