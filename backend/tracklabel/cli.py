@@ -161,6 +161,138 @@ def ingest(
                 )
 
 
+@app.command("import-masks")
+def import_masks(
+    video: Annotated[int, typer.Argument(help="video id (as `tracklabel ingest --json` printed)")],
+    directory: Annotated[Path, typer.Argument(help="folder of <frame>.png masks")],
+) -> None:
+    """Import object masks (DAVIS / MOSE / LVOS layout: pixel value = object id)."""
+    from tracklabel.queries import mask_import
+
+    with open_db() as (settings, db), domain_errors():
+        store = MediaStore(settings.media_root)
+        if not directory.is_dir():
+            raise fail(f"{directory} is not a folder of PNG masks")
+        with db.session() as session, progress_bar() as bar:
+            v = media_service.get_video(session, video)
+            task = bar.add_task("import masks", total=v.num_frames)
+            result = mask_import.import_mask_dir(
+                session,
+                store,
+                v,
+                directory,
+                progress=lambda done, total: bar.update(task, completed=done),
+            )
+            summary = [(o.label, o.is_moving, o.frames_present) for o in result.objects]
+    err.print(
+        f"imported masks for {result.frames_with_masks} of {v.num_frames} frames; "
+        f"{len(summary)} objects",
+        highlight=False,
+    )
+    for label, moving, present in summary:
+        state = "moving" if moving else "stationary (background)"
+        typer.echo(f"object {label}: {state}, in {present} frames")
+
+
+@app.command("sample-queries")
+def sample_queries(
+    video: Annotated[int, typer.Argument(help="video id")],
+    seed: int = 0,
+    every_k: Annotated[int | None, typer.Option(help="also every K frames")] = None,
+    fraction: Annotated[
+        list[float] | None, typer.Option(help="also at this fraction of the length (repeat)")
+    ] = None,
+    points_per_area: Annotated[int, typer.Option(help="p = max(1, floor(this * area share))")] = 50,
+    cap: Annotated[int | None, typer.Option(help="at most this many points per object")] = None,
+    sobel_threshold: float = 20.0,
+    interior_margin: Annotated[float, typer.Option(help="px from the mask boundary")] = 10.0,
+    background_max_share: float = 0.2,
+    background_points: Annotated[int | None, typer.Option(help="aim for this many")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print the queries as JSON")] = False,
+) -> None:
+    """Sample query points with the paper's algorithm (replaces unlabelled algorithmic ones)."""
+    from tracklabel.queries import repository as query_repository
+    from tracklabel.queries import service as query_service
+    from tracklabel.queries.sampling import SamplingParams
+
+    try:
+        params = SamplingParams(
+            seed=seed,
+            every_k=every_k,
+            fractions=tuple(fraction or ()),
+            points_per_area=points_per_area,
+            cap=cap,
+            sobel_threshold=sobel_threshold,
+            interior_margin=interior_margin,
+            background_max_share=background_max_share,
+            background_points=background_points,
+        )
+    except ValueError as exc:
+        raise fail(str(exc)) from None
+    with open_db() as (settings, db), domain_errors(), db.session() as session:
+        v = media_service.get_video(session, video)
+        outcome = query_service.sample_with_masks(
+            session, MediaStore(settings.media_root), v, params
+        )
+        labels = {o.id: o.label for o in query_repository.list_objects(session, v.id)}
+        rows = [
+            {
+                "kind": q.kind,
+                "object_id": labels.get(q.object_id) if q.object_id else None,
+                "frame": q.frame,
+                "x": q.x,
+                "y": q.y,
+            }
+            for q in outcome.created
+        ]
+    assert outcome.result is not None
+    for s in outcome.result.skipped:
+        why = "absent" if s.reason == "absent" else "too small to have an interior"
+        err.print(f"[yellow]object {s.object_id} at frame {s.frame}:[/] {why}", highlight=False)
+    for f in outcome.result.shortfalls:
+        who = "background" if f.object_id is None else f"object {f.object_id}"
+        err.print(
+            f"[yellow]{who} at frame {f.frame}:[/] {f.got} of {f.wanted} {f.kind} points",
+            highlight=False,
+        )
+    err.print(
+        f"{len(rows)} queries sampled (replaced {outcome.removed} unlabelled, kept "
+        f"{outcome.kept_labelled} labelled)",
+        highlight=False,
+    )
+    if as_json:
+        typer.echo(json.dumps(rows))
+
+
+@app.command()
+def synth(
+    out: Annotated[Path, typer.Argument(help="output folder")],
+    seed: int = 0,
+    frames: Annotated[int, typer.Option(help="number of frames")] = 48,
+    size: Annotated[str, typer.Option(help="WxH")] = "512x384",
+    objects: Annotated[int, typer.Option(help="number of moving objects")] = 3,
+    fps: float = 12.0,
+    stamp: Annotated[bool, typer.Option(help="stamp the frame index into each frame")] = False,
+) -> None:
+    """Write a synthetic video with exact ground truth (frames, masks, Kubric-style .npz)."""
+    from tracklabel.synth import generate, write_synthetic
+
+    try:
+        width, height = (int(v) for v in size.lower().split("x"))
+    except ValueError:
+        raise fail(f"--size must look like 640x480, not {size!r}") from None
+    try:
+        video = generate(seed, frames, width, height, num_objects=objects, stamp=stamp, fps=fps)
+    except ValueError as exc:
+        raise fail(str(exc)) from None
+    paths = write_synthetic(video, out, name=out.name or "synth")
+    err.print(
+        f"wrote {frames} frames ({width}×{height}), masks and {paths.npz.name} "
+        f"({video.target_points.shape[0]} tracks) to {out}",
+        highlight=False,
+    )
+
+
 @app.command("create-admin")
 def create_admin(
     username: Annotated[str, typer.Option(prompt=True)],
@@ -242,6 +374,10 @@ def seed_demo() -> None:
     for line in report:
         typer.echo(line)
 
+
+from tracklabel.evaluation.command import register as _register_evaluation  # noqa: E402
+
+_register_evaluation(app)
 
 if __name__ == "__main__":  # pragma: no cover
     app(prog_name="tracklabel")

@@ -107,13 +107,21 @@ def on_rollback(session: Session, callback: Callable[[], None]) -> None:
     session.info.setdefault("on_rollback", []).append(callback)
 
 
+def on_commit(session: Session, callback: Callable[[], None]) -> None:
+    """Run ``callback`` once this session's transaction has been committed."""
+    session.info.setdefault("on_commit", []).append(callback)
+
+
 @event.listens_for(Session, "after_commit")
-def _forget_rollback_callbacks(session: Session) -> None:
+def _after_commit(session: Session) -> None:
     session.info.pop("on_rollback", None)
+    for callback in session.info.pop("on_commit", []):
+        callback()
 
 
 @event.listens_for(Session, "after_soft_rollback")
 def _run_rollback_callbacks(session: Session, previous_transaction: Any) -> None:
     if not previous_transaction.nested:
+        session.info.pop("on_commit", None)
         for callback in reversed(session.info.pop("on_rollback", [])):
             callback()

@@ -2,17 +2,19 @@
 
 from tracklabel.auth.models import AuthSession, Role, User
 from tracklabel.db import Base
-from tracklabel.media.models import Dataset, Video, VideoObject
+from tracklabel.media.models import Dataset, ObjectFrameStat, Video, VideoObject
 from tracklabel.tasks.models import Lease, Task
-from tracklabel.tracks.models import Query, Track, TrackRevision
+from tracklabel.tracks.models import Query, SamplingRun, Track, TrackRevision
 
 __all__ = [
     "AuthSession",
     "Base",
     "Dataset",
     "Lease",
+    "ObjectFrameStat",
     "Query",
     "Role",
+    "SamplingRun",
     "Task",
     "Track",
     "TrackRevision",

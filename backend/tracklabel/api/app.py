@@ -6,7 +6,7 @@ import logging
 
 from fastapi import FastAPI
 
-from tracklabel.api import auth, datasets, health, videos, workers
+from tracklabel.api import auth, datasets, health, queries, videos, workers
 from tracklabel.api.errors import install_error_handlers
 from tracklabel.api.frontend import install_frontend
 from tracklabel.db import Database
@@ -29,7 +29,14 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
     settings.media_root.mkdir(parents=True, exist_ok=True)
     app.state.store = MediaStore(settings.media_root)
     install_error_handlers(app)
-    for router in (health.router, auth.router, workers.router, datasets.router, videos.router):
+    for router in (
+        health.router,
+        auth.router,
+        workers.router,
+        datasets.router,
+        videos.router,
+        queries.router,
+    ):
         app.include_router(router)
     install_frontend(app, settings.frontend_dist)
     return app

@@ -55,7 +55,12 @@ def _clean_filename(raw: str | None) -> str:
 
 
 @asynccontextmanager
-async def receive_upload(request: Request, store: MediaStore, limit: int) -> AsyncIterator[Upload]:
+async def receive_upload(
+    request: Request,
+    store: MediaStore,
+    limit: int,
+    accepted: frozenset[str] | set[str] = ACCEPTED_SUFFIXES,
+) -> AsyncIterator[Upload]:
     declared = request.headers.get("content-length")
     if declared and declared.isdigit() and int(declared) > limit + MULTIPART_OVERHEAD:
         raise _too_large(limit)
@@ -68,11 +73,10 @@ async def receive_upload(request: Request, store: MediaStore, limit: int) -> Asy
             raise InvalidInput("send the video in a form field named 'file'", code="no_file")
         filename = _clean_filename(file.filename)
         suffix = Path(filename).suffix.lower()
-        if suffix not in ACCEPTED_SUFFIXES:
-            accepted = ", ".join(sorted(s.lstrip(".") for s in ACCEPTED_SUFFIXES))
-            raise UnsupportedMedia(
-                f"{filename or 'the file'} is not a video or a frame archive (accepted: {accepted})"
-            )
+        if suffix not in accepted:
+            names = ", ".join(sorted(s.lstrip(".") for s in accepted))
+            what = "a video or a frame archive" if accepted == ACCEPTED_SUFFIXES else "accepted"
+            raise UnsupportedMedia(f"{filename or 'the file'} is not {what} (accepted: {names})")
         target = store.new_upload_path(suffix)
         written = 0
         with target.open("wb") as out:

@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import datetime as dt
 
-from sqlalchemy import Float, ForeignKey, Integer, String, UniqueConstraint
+from sqlalchemy import Boolean, Float, ForeignKey, Integer, String, UniqueConstraint
 from sqlalchemy.orm import Mapped, mapped_column
 
 from tracklabel.db import Base, UTCDateTime, utcnow
@@ -37,6 +37,8 @@ class Video(Base):
     # Frames live under media/videos/<storage_key>/; a key (not the id) lets files be
     # written before the row exists and removed if the row is never committed.
     storage_key: Mapped[str] = mapped_column(String(32), unique=True)
+    # Set when object masks were imported (they live next to the frames).
+    masks_imported_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime())
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
 
 
@@ -50,4 +52,32 @@ class VideoObject(Base):
     video_id: Mapped[int] = mapped_column(ForeignKey("videos.id", ondelete="CASCADE"), index=True)
     label: Mapped[int] = mapped_column(Integer)
     name: Mapped[str] = mapped_column(String(128), default="")
+    # Moving: the mask centroid travels > 0.1% of the diagonal; stationary objects are
+    # background for query sampling.
+    is_moving: Mapped[bool] = mapped_column(Boolean, default=False)
+    max_centroid_shift: Mapped[float] = mapped_column(Float, default=0.0)
+    first_frame: Mapped[int | None] = mapped_column(Integer)
+    last_frame: Mapped[int | None] = mapped_column(Integer)
+    frames_present: Mapped[int] = mapped_column(Integer, default=0)
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+
+
+class ObjectFrameStat(Base):
+    """An object's mask in one frame: area, bounding box (x0, y0, x1, y1 end-exclusive) and
+    centroid (pixel-centre convention). Frames where the object is absent have no row."""
+
+    __tablename__ = "object_frame_stats"
+    __table_args__ = (UniqueConstraint("object_id", "frame"),)
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    object_id: Mapped[int] = mapped_column(
+        ForeignKey("video_objects.id", ondelete="CASCADE"), index=True
+    )
+    frame: Mapped[int] = mapped_column(Integer)
+    area: Mapped[int] = mapped_column(Integer)
+    x0: Mapped[int] = mapped_column(Integer)
+    y0: Mapped[int] = mapped_column(Integer)
+    x1: Mapped[int] = mapped_column(Integer)
+    y1: Mapped[int] = mapped_column(Integer)
+    cx: Mapped[float] = mapped_column(Float)
+    cy: Mapped[float] = mapped_column(Float)

@@ -18,6 +18,12 @@ class MediaStore:
     def frame_path(self, storage_key: str, t: int) -> Path:
         return self.video_dir(storage_key) / "frames" / f"{t}.jpg"
 
+    def mask_dir(self, storage_key: str) -> Path:
+        return self.video_dir(storage_key) / "masks"
+
+    def mask_path(self, storage_key: str, t: int) -> Path:
+        return self.mask_dir(storage_key) / f"{t}.png"
+
     def thumbnail_path(self, storage_key: str) -> Path:
         return self.video_dir(storage_key) / "thumb.jpg"
 

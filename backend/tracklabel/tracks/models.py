@@ -25,6 +25,27 @@ class Query(Base):
     y: Mapped[float] = mapped_column(Float)
     # The object's bounding box at the query frame, shown to annotators (x0, y0, x1, y1).
     bbox: Mapped[list[float] | None] = mapped_column(JSON)
+    # "algorithmic" queries may be replaced by a new sampling run while nobody has labelled
+    # them; "manual" ones (added by an admin) are only removed by hand.
+    origin: Mapped[str] = mapped_column(String(16), default="manual")
+    sampling_run_id: Mapped[int | None] = mapped_column(
+        ForeignKey("sampling_runs.id", ondelete="SET NULL"), index=True
+    )
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+    updated_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+
+
+class SamplingRun(Base):
+    """One run of the query sampler: its parameters and what it reported, for reproducibility."""
+
+    __tablename__ = "sampling_runs"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    video_id: Mapped[int] = mapped_column(ForeignKey("videos.id", ondelete="CASCADE"), index=True)
+    method: Mapped[str] = mapped_column(String(16))  # "masks" or "boxes"
+    params: Mapped[dict[str, Any]] = mapped_column(JSON)
+    report: Mapped[dict[str, Any]] = mapped_column(JSON)
+    author_id: Mapped[int | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"))
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
 
 

@@ -1,0 +1,272 @@
+from __future__ import annotations
+
+from fastapi import APIRouter, Request, Response, status
+from pydantic import BaseModel, Field
+from starlette.concurrency import run_in_threadpool
+
+from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
+from tracklabel.api.uploads import receive_upload
+from tracklabel.errors import InvalidInput
+from tracklabel.media import service as media_service
+from tracklabel.media.models import VideoObject
+from tracklabel.queries import mask_import, repository, service
+from tracklabel.queries.sampling import SamplingParams
+from tracklabel.tracks.models import Query
+
+router = APIRouter(tags=["queries"])
+
+
+class ObjectOut(BaseModel):
+    id: int
+    label: int
+    name: str
+    is_moving: bool
+    max_centroid_shift: float
+    first_frame: int | None
+    last_frame: int | None
+    frames_present: int
+    color: str
+
+
+class MaskImportOut(BaseModel):
+    objects: list[ObjectOut]
+    frames_with_masks: int
+
+
+class QueryOut(BaseModel):
+    id: int
+    video_id: int
+    track_id: int
+    kind: str
+    origin: str
+    object_id: int | None
+    object_label: int | None
+    frame: int
+    x: float
+    y: float
+    bbox: list[float] | None
+    labelled: bool
+
+
+class SamplingIn(BaseModel):
+    seed: int = Field(default=0, ge=0)
+    every_k: int | None = Field(default=None, ge=1)
+    fractions: list[float] = Field(default_factory=list, max_length=20)
+    points_per_area: int = Field(default=50, ge=0)
+    cap: int | None = Field(default=None, ge=1)
+    sobel_threshold: float = Field(default=20.0, ge=0)
+    interior_margin: float = Field(default=10.0, ge=0)
+    background_max_share: float = Field(default=0.2, ge=0, lt=1)
+    background_points: int | None = Field(default=None, ge=0)
+
+
+class BoxSamplingIn(BaseModel):
+    n: int = Field(ge=1, le=10_000)
+    foreground_boxes: list[tuple[float, float, float, float]] = Field(default_factory=list)
+    background_boxes: list[tuple[float, float, float, float]] = Field(default_factory=list)
+    foreground_share: float = Field(default=0.8, ge=0, le=1)
+    seed: int = Field(default=0, ge=0)
+    query_frames: list[int] = Field(default_factory=lambda: [0], min_length=1, max_length=100)
+
+
+class SamplingOut(BaseModel):
+    run_id: int
+    created: int
+    removed: int
+    kept_labelled: int
+    skipped_duplicates: int
+    report: dict[str, object]
+
+
+class QueryIn(BaseModel):
+    frame: int = Field(ge=0)
+    x: float
+    y: float
+    kind: str = "manual"
+
+
+class QueryPatch(BaseModel):
+    x: float | None = None
+    y: float | None = None
+    kind: str | None = None
+
+
+def object_out(o: VideoObject) -> ObjectOut:
+    return ObjectOut(
+        id=o.id,
+        label=o.label,
+        name=o.name,
+        is_moving=o.is_moving,
+        max_centroid_shift=o.max_centroid_shift,
+        first_frame=o.first_frame,
+        last_frame=o.last_frame,
+        frames_present=o.frames_present,
+        color=service.object_color_hex(o.label),
+    )
+
+
+def query_out(q: Query, track_id: int, labelled: bool, labels: dict[int, int]) -> QueryOut:
+    return QueryOut(
+        id=q.id,
+        video_id=q.video_id,
+        track_id=track_id,
+        kind=q.kind,
+        origin=q.origin,
+        object_id=q.object_id,
+        object_label=labels.get(q.object_id) if q.object_id else None,
+        frame=q.frame,
+        x=q.x,
+        y=q.y,
+        bbox=q.bbox,
+        labelled=labelled,
+    )
+
+
+def _labels(session: SessionDep, video_id: int) -> dict[int, int]:
+    return {o.id: o.label for o in repository.list_objects(session, video_id)}
+
+
+@router.post(
+    "/api/videos/{video_id}/masks",
+    openapi_extra={
+        "requestBody": {
+            "required": True,
+            "content": {
+                "multipart/form-data": {
+                    "schema": {
+                        "type": "object",
+                        "required": ["file"],
+                        "properties": {"file": {"type": "string", "format": "binary"}},
+                    }
+                }
+            },
+        }
+    },
+)
+async def import_masks(
+    video_id: int,
+    request: Request,
+    _admin: AdminUser,
+    session: SessionDep,
+    settings: SettingsDep,
+    store: StoreDep,
+) -> MaskImportOut:
+    """Upload a .zip of ``<frame>.png`` masks (pixel value = object id, 0 = background)."""
+    video = await run_in_threadpool(media_service.get_video, session, video_id)
+    async with receive_upload(request, store, settings.max_upload_bytes, {".zip"}) as upload:
+        result = await run_in_threadpool(
+            mask_import.import_mask_zip, session, store, video, upload.path
+        )
+    return MaskImportOut(
+        objects=[object_out(o) for o in result.objects],
+        frames_with_masks=result.frames_with_masks,
+    )
+
+
+@router.get("/api/videos/{video_id}/objects")
+def list_objects(video_id: int, _user: StaffUser, session: SessionDep) -> list[ObjectOut]:
+    media_service.get_video(session, video_id)
+    return [object_out(o) for o in repository.list_objects(session, video_id)]
+
+
+@router.get(
+    "/api/videos/{video_id}/masks/{t}",
+    response_class=Response,
+    responses={200: {"content": {"image/png": {}}}},
+)
+def mask_overlay(
+    video_id: int, t: int, _user: StaffUser, session: SessionDep, store: StoreDep
+) -> Response:
+    """Frame t's masks as a transparent PNG, each object in its colour."""
+    video = media_service.get_video(session, video_id)
+    png = service.mask_overlay_png(store, video, t)
+    assert video.masks_imported_at is not None
+    etag = f'"{video.storage_key}-mask-{t}-{int(video.masks_imported_at.timestamp())}"'
+    return Response(
+        png, media_type="image/png", headers={"ETag": etag, "Cache-Control": "private, no-cache"}
+    )
+
+
+@router.get("/api/videos/{video_id}/queries")
+def list_queries(video_id: int, _user: StaffUser, session: SessionDep) -> list[QueryOut]:
+    media_service.get_video(session, video_id)
+    labels = _labels(session, video_id)
+    return [
+        query_out(q, tid, lab, labels)
+        for q, tid, lab in repository.list_queries_with_state(session, video_id)
+    ]
+
+
+def _params(body: SamplingIn) -> SamplingParams:
+    try:
+        return SamplingParams(**{**body.model_dump(), "fractions": tuple(body.fractions)})
+    except ValueError as exc:
+        raise InvalidInput(str(exc)) from exc
+
+
+def _sampling_out(outcome: service.SamplingOutcome) -> SamplingOut:
+    return SamplingOut(
+        run_id=outcome.run.id,
+        created=len(outcome.created),
+        removed=outcome.removed,
+        kept_labelled=outcome.kept_labelled,
+        skipped_duplicates=outcome.skipped_duplicates,
+        report=outcome.run.report,
+    )
+
+
+@router.post("/api/videos/{video_id}/sampling")
+def sample(
+    video_id: int, body: SamplingIn, admin: AdminUser, session: SessionDep, store: StoreDep
+) -> SamplingOut:
+    """Replace the unlabelled algorithmic queries with a new run of the paper's sampler."""
+    video = media_service.get_video(session, video_id)
+    return _sampling_out(service.sample_with_masks(session, store, video, _params(body), admin.id))
+
+
+@router.post("/api/videos/{video_id}/sampling/boxes")
+def sample_boxes(
+    video_id: int, body: BoxSamplingIn, admin: AdminUser, session: SessionDep
+) -> SamplingOut:
+    """Videos without masks: random points inside foreground / background boxes."""
+    video = media_service.get_video(session, video_id)
+    outcome = service.sample_with_boxes(
+        session,
+        video,
+        n=body.n,
+        foreground_boxes=list(body.foreground_boxes),
+        background_boxes=list(body.background_boxes),
+        foreground_share=body.foreground_share,
+        seed=body.seed,
+        query_frames=body.query_frames,
+        author_id=admin.id,
+    )
+    return _sampling_out(outcome)
+
+
+@router.post("/api/videos/{video_id}/queries", status_code=status.HTTP_201_CREATED)
+def add_query(
+    video_id: int, body: QueryIn, _admin: AdminUser, session: SessionDep, store: StoreDep
+) -> QueryOut:
+    video = media_service.get_video(session, video_id)
+    q = service.add_manual(
+        session, store, video, frame=body.frame, x=body.x, y=body.y, kind=body.kind
+    )
+    tid, labelled = repository.query_state(session, q.id)
+    return query_out(q, tid, labelled, _labels(session, video_id))
+
+
+@router.patch("/api/queries/{query_id}")
+def edit_query(
+    query_id: int, body: QueryPatch, _admin: AdminUser, session: SessionDep, store: StoreDep
+) -> QueryOut:
+    q = service.get_query(session, query_id)
+    video = media_service.get_video(session, q.video_id)
+    service.edit(session, store, video, q, x=body.x, y=body.y, kind=body.kind)
+    tid, labelled = repository.query_state(session, q.id)
+    return query_out(q, tid, labelled, _labels(session, q.video_id))
+
+
+@router.delete("/api/queries/{query_id}", status_code=status.HTTP_204_NO_CONTENT)
+def delete_query(query_id: int, _admin: AdminUser, session: SessionDep) -> None:
+    service.delete(session, service.get_query(session, query_id))

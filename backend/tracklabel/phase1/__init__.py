@@ -1,0 +1,1 @@
+"""Phase 1 (crowd): frame order, segments and consensus of coarse tracks."""

@@ -1,0 +1,1 @@
+"""Query points: object masks, their statistics and the algorithmic query sampler."""
