@@ -65,3 +65,63 @@ def test_sqlite_runs_with_wal_and_foreign_keys(tmp_path: Path) -> None:
                     )
                 )
         engine.dispose()
+
+
+@pytest.mark.parametrize("kind", ["sqlite", "postgres"])
+def test_upgrading_a_database_with_data_keeps_every_row(kind: str, tmp_path: Path) -> None:
+    """Table rebuilds (SQLite batch mode) must not cascade-delete children."""
+    with dbutil.fresh_database(tmp_path, kind) as url:
+        migrate.upgrade(url, "0001")
+        engine = make_engine(url)
+        try:
+            with engine.begin() as conn:
+                conn.execute(
+                    text(
+                        "INSERT INTO datasets (id, name, created_at) VALUES "
+                        "(1, 'd', CURRENT_TIMESTAMP)"
+                    )
+                )
+                conn.execute(
+                    text(
+                        "INSERT INTO videos (id, dataset_id, name, source_kind, source_name, width, "
+                        "height, fps, num_frames, sha256, storage_key, created_at) VALUES "
+                        "(1, 1, 'v', 'file', 'v', 4, 4, 1, 2, 'h', 'k', CURRENT_TIMESTAMP)"
+                    )
+                )
+                conn.execute(
+                    text(
+                        "INSERT INTO queries (id, video_id, kind, frame, x, y, "
+                        "created_at) VALUES (1, 1, 'manual', 0, 1.5, 1.5, "
+                        "CURRENT_TIMESTAMP)"
+                    )
+                )
+                conn.execute(
+                    text(
+                        "INSERT INTO tracks (id, query_id, video_id, status, "
+                        "created_at) VALUES (1, 1, 1, 'new', CURRENT_TIMESTAMP)"
+                    )
+                )
+                conn.execute(
+                    text(
+                        "INSERT INTO track_revisions (id, track_id, phase, num_frames,"
+                        " points, meta, created_at) VALUES (1, 1, 1, 2, :p, '{}', "
+                        "CURRENT_TIMESTAMP)"
+                    ),
+                    {"p": b"\0" * 24},
+                )
+                conn.execute(
+                    text(
+                        "INSERT INTO tasks (id, kind, track_id, segment_index, frames,"
+                        " status, created_at) VALUES (1, 'phase1', 1, 0, '[]', 'open', "
+                        "CURRENT_TIMESTAMP)"
+                    )
+                )
+            migrate.upgrade(url)
+            with engine.connect() as conn:
+                for table in ("queries", "tracks", "track_revisions", "tasks"):
+                    n = conn.execute(text(f"SELECT COUNT(*) FROM {table}")).scalar()
+                    assert n == 1, table
+                origin = conn.execute(text("SELECT origin FROM queries")).scalar()
+                assert origin == "manual"
+        finally:
+            engine.dispose()

@@ -19,6 +19,9 @@ from tracklabel.db import Database
 from tracklabel.media import repository as media_repository
 from tracklabel.media import service as media_service
 from tracklabel.media.storage import MediaStore
+from tracklabel.queries import mask_import
+from tracklabel.queries import service as query_service
+from tracklabel.queries.sampling import SamplingParams
 from tracklabel.settings import Settings
 from tracklabel.synth import generate, write_synthetic
 
@@ -86,6 +89,13 @@ def seed(
                     fps=video.fps,
                     progress=partial(_advance, bar, task),
                 )
-            report.append(f"demo video {name}: ingested (id {result.video.id}, {frames} frames)")
+                mask_import.import_mask_dir(session, store, result.video, paths.masks_dir)
+                outcome = query_service.sample_with_masks(
+                    session, store, result.video, SamplingParams(seed=seed_value)
+                )
+            report.append(
+                f"demo video {name}: ingested (id {result.video.id}, {frames} frames), masks "
+                f"imported, {len(outcome.created)} queries sampled"
+            )
     report.extend(_ensure_admin(settings, db))
     return report

@@ -3,15 +3,18 @@
 from tracklabel.auth.models import AuthSession, Role, User
 from tracklabel.db import Base
 from tracklabel.media.models import Dataset, ObjectFrameStat, Video, VideoObject
-from tracklabel.tasks.models import Lease, Task
+from tracklabel.tasks.models import Campaign, CampaignVideo, Lease, Phase1Answer, Task
 from tracklabel.tracks.models import Query, SamplingRun, Track, TrackRevision
 
 __all__ = [
     "AuthSession",
     "Base",
+    "Campaign",
+    "CampaignVideo",
     "Dataset",
     "Lease",
     "ObjectFrameStat",
+    "Phase1Answer",
     "Query",
     "Role",
     "SamplingRun",

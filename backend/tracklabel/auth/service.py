@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as dt
+import functools
 import logging
 import re
 from dataclasses import dataclass
@@ -19,8 +20,12 @@ log = logging.getLogger(__name__)
 
 WORKER_LINK_PURPOSE = "worker-link"
 USERNAME_RE = re.compile(r"^[A-Za-z0-9_.@-]{1,64}$")
-# Spends the same Argon2 time for unknown users, so timing does not reveal which names exist.
-_DUMMY_HASH = hash_password("not-a-real-password")
+
+
+@functools.cache
+def _dummy_hash() -> str:
+    # Spends the same Argon2 time for unknown users, so timing does not reveal which names exist.
+    return hash_password("not-a-real-password")
 
 
 @dataclass(frozen=True)
@@ -69,7 +74,7 @@ def set_password(session: Session, user: User, password: str) -> None:
 def authenticate(session: Session, username: str, password: str) -> User:
     user = repository.get_user_by_username(session, username)
     if user is None or user.password_hash is None:
-        verify_password(_DUMMY_HASH, password)
+        verify_password(_dummy_hash(), password)
         raise Unauthorized("wrong username or password", code="invalid_credentials")
     if not verify_password(user.password_hash, password):
         raise Unauthorized("wrong username or password", code="invalid_credentials")

@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import datetime as dt
 
-from sqlalchemy import JSON, ForeignKey, Integer, String
+from sqlalchemy import JSON, Boolean, Float, ForeignKey, Integer, String, UniqueConstraint
 from sqlalchemy.orm import Mapped, mapped_column
 
 from tracklabel.db import Base, UTCDateTime, utcnow
@@ -15,6 +15,11 @@ class Task(Base):
 
     id: Mapped[int] = mapped_column(primary_key=True)
     kind: Mapped[str] = mapped_column(String(16))  # phase1 / phase2 / phase3
+    campaign_id: Mapped[int | None] = mapped_column(
+        ForeignKey("campaigns.id", ondelete="CASCADE"), index=True
+    )
+    # How many different people do this task (phase 1: the campaign's redundancy k).
+    slots: Mapped[int] = mapped_column(Integer, default=1)
     track_id: Mapped[int] = mapped_column(ForeignKey("tracks.id", ondelete="CASCADE"), index=True)
     segment_index: Mapped[int] = mapped_column(Integer, default=0)
     frames: Mapped[list[int]] = mapped_column(JSON, default=list)  # frame order to present
@@ -26,6 +31,8 @@ class Lease(Base):
     """A time-limited claim of a task by one user; an expired lease returns the task."""
 
     __tablename__ = "leases"
+    # One assignment per person and task: nobody gets the same segment twice.
+    __table_args__ = (UniqueConstraint("task_id", "user_id"),)
 
     id: Mapped[int] = mapped_column(primary_key=True)
     task_id: Mapped[int] = mapped_column(ForeignKey("tasks.id", ondelete="CASCADE"), index=True)
@@ -35,3 +42,53 @@ class Lease(Base):
     heartbeat_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
     released_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime())
     submitted_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime())
+
+
+class Campaign(Base):
+    """A batch of crowd work over chosen videos, with its rules (segments, redundancy, leases)."""
+
+    __tablename__ = "campaigns"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    name: Mapped[str] = mapped_column(String(128), unique=True)
+    phase: Mapped[int] = mapped_column(Integer, default=1)
+    segment_length: Mapped[int] = mapped_column(Integer, default=0)  # 0 = the whole track
+    redundancy: Mapped[int] = mapped_column(Integer, default=1)  # answers per frame (k)
+    lease_seconds: Mapped[int] = mapped_column(Integer, default=1800)
+    gold_share: Mapped[float] = mapped_column(Float, default=0.0)
+    completion_code: Mapped[str] = mapped_column(String(64))
+    redirect_url: Mapped[str | None] = mapped_column(String(1024))
+    status: Mapped[str] = mapped_column(String(16), default="active")  # active / paused
+    created_by: Mapped[int | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"))
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+
+
+class CampaignVideo(Base):
+    __tablename__ = "campaign_videos"
+
+    campaign_id: Mapped[int] = mapped_column(
+        ForeignKey("campaigns.id", ondelete="CASCADE"), primary_key=True
+    )
+    video_id: Mapped[int] = mapped_column(
+        ForeignKey("videos.id", ondelete="CASCADE"), primary_key=True
+    )
+
+
+class Phase1Answer(Base):
+    """One save of a worker's answer for one frame. Answers are appended, never changed: the
+    newest per (lease, frame) counts. The idempotency key makes a retried save a no-op."""
+
+    __tablename__ = "phase1_answers"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    idempotency_key: Mapped[str] = mapped_column(String(64), unique=True)
+    lease_id: Mapped[int] = mapped_column(ForeignKey("leases.id", ondelete="CASCADE"), index=True)
+    task_id: Mapped[int] = mapped_column(ForeignKey("tasks.id", ondelete="CASCADE"), index=True)
+    user_id: Mapped[int] = mapped_column(ForeignKey("users.id", ondelete="CASCADE"), index=True)
+    frame: Mapped[int] = mapped_column(Integer)
+    visible: Mapped[bool] = mapped_column(Boolean)
+    x: Mapped[float | None] = mapped_column(Float)
+    y: Mapped[float | None] = mapped_column(Float)
+    # Time the worker spent on this frame, measured in the browser (for pay and QC).
+    duration_ms: Mapped[int | None] = mapped_column(Integer)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)

@@ -59,6 +59,10 @@ class Track(Base):
     head_revision_id: Mapped[int | None] = mapped_column(
         ForeignKey("track_revisions.id", use_alter=True, ondelete="SET NULL")
     )
+    # Set by review: the revision exports use by default.
+    accepted_revision_id: Mapped[int | None] = mapped_column(
+        ForeignKey("track_revisions.id", use_alter=True, ondelete="SET NULL")
+    )
     status: Mapped[str] = mapped_column(String(16), default="new")
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
 
