@@ -83,7 +83,8 @@ def test_upgrading_a_database_with_data_keeps_every_row(kind: str, tmp_path: Pat
                 )
                 conn.execute(
                     text(
-                        "INSERT INTO videos (id, dataset_id, name, source_kind, source_name, width, "
+                        "INSERT INTO videos (id, dataset_id, name, source_kind, source_name, "
+                        "width, "
                         "height, fps, num_frames, sha256, storage_key, created_at) VALUES "
                         "(1, 1, 'v', 'file', 'v', 4, 4, 1, 2, 'h', 'k', CURRENT_TIMESTAMP)"
                     )
