@@ -14,13 +14,13 @@ from fastapi.testclient import TestClient
 from sqlalchemy import func, select
 from typer.testing import CliRunner
 
+from tests import factories
 from tracklabel import cli
 from tracklabel.db import Database, utcnow
 from tracklabel.media import service as media_service
 from tracklabel.media.models import ObjectFrameStat, VideoObject
 from tracklabel.media.storage import MediaStore
 from tracklabel.settings import Settings
-from tracklabel.synth import generate, write_synthetic
 from tracklabel.tracks.models import TrackRevision
 
 W, H, T = 256, 192, 12
@@ -29,14 +29,8 @@ W, H, T = 256, 192, 12
 @pytest.fixture
 def synth_video(db: Database, store: MediaStore, tmp_path: Path) -> tuple[int, Path]:
     """A synthetic video ingested through the real ingest; returns (video id, masks dir)."""
-    video = generate(7, T, W, H, num_objects=3)
-    paths = write_synthetic(video, tmp_path / "synth", name="s")
-    with db.session() as s:
-        ds = media_service.create_dataset(s, "synth")
-        result = media_service.ingest(
-            s, store, ds, paths.frames_dir, media_service.IngestOptions(95, 10**9), name="s"
-        )
-        return result.video.id, paths.masks_dir
+    vid, _video, paths = factories.synth_video(db, store, tmp_path, frames=T, width=W, height=H)
+    return vid, paths.masks_dir
 
 
 def zip_dir(folder: Path, rename: dict[str, str] | None = None) -> bytes:

@@ -6,7 +6,7 @@ import logging
 
 from fastapi import FastAPI
 
-from tracklabel.api import auth, datasets, health, queries, videos, workers
+from tracklabel.api import auth, campaigns, datasets, health, phase1, queries, videos, workers
 from tracklabel.api.errors import install_error_handlers
 from tracklabel.api.frontend import install_frontend
 from tracklabel.db import Database
@@ -36,6 +36,8 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
         datasets.router,
         videos.router,
         queries.router,
+        campaigns.router,
+        phase1.router,
     ):
         app.include_router(router)
     install_frontend(app, settings.frontend_dist)

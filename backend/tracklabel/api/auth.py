@@ -11,7 +11,7 @@ from tracklabel.settings import Settings
 router = APIRouter(prefix="/api/auth", tags=["auth"])
 
 
-def _set_cookie(response: Response, settings: Settings, issued: IssuedSession) -> SessionOut:
+def set_session_cookie(response: Response, settings: Settings, issued: IssuedSession) -> SessionOut:
     response.set_cookie(
         SESSION_COOKIE,
         issued.token,
@@ -29,7 +29,7 @@ def login(
     body: LoginIn, response: Response, session: SessionDep, settings: SettingsDep
 ) -> SessionOut:
     user = service.authenticate(session, body.username, body.password)
-    return _set_cookie(
+    return set_session_cookie(
         response, settings, service.start_session(session, user, settings.session_days)
     )
 
@@ -39,7 +39,7 @@ def worker_link(
     body: WorkerLinkIn, response: Response, session: SessionDep, settings: SettingsDep
 ) -> SessionOut:
     user = service.worker_from_link(session, settings.secret_key, body.token)
-    return _set_cookie(
+    return set_session_cookie(
         response, settings, service.start_session(session, user, settings.session_days)
     )
 

@@ -44,6 +44,7 @@ def get_session(db: Annotated[Database, Depends(get_database)]) -> Iterator[Sess
 
 SessionDep = Annotated[Session, Depends(get_session, scope="function")]
 SettingsDep = Annotated[Settings, Depends(get_settings)]
+DatabaseDep = Annotated[Database, Depends(get_database)]
 StoreDep = Annotated[MediaStore, Depends(get_store)]
 
 

@@ -1,0 +1,52 @@
+"""Many workers asking for work at the same moment never overfill a segment."""
+
+from __future__ import annotations
+
+import threading
+from collections import Counter
+from pathlib import Path
+
+from sqlalchemy import select
+
+from tests import factories
+from tracklabel.auth import service as auth_service
+from tracklabel.db import Database
+from tracklabel.media.storage import MediaStore
+from tracklabel.phase1 import service
+from tracklabel.tasks.models import Lease
+
+
+def test_parallel_claims_respect_the_slots(db: Database, store: MediaStore, tmp_path: Path) -> None:
+    vid, _v, _p = factories.synth_video(db, store, tmp_path, frames=6)
+    factories.manual_queries(db, store, vid, [(0, 10.5 + i, 20.5) for i in range(3)])
+    with db.session() as s:
+        created = service.create_campaign(
+            s, service.CampaignSpec(name="race", video_ids=[vid], redundancy=2), None
+        )
+        campaign_id = created.campaign.id
+        users = [
+            auth_service.create_worker(s, display_name=f"w{i}", platform="t", external_id=str(i)).id
+            for i in range(12)
+        ]
+    results: dict[int, int | None] = {}
+    errors: list[BaseException] = []
+    barrier = threading.Barrier(len(users))
+
+    def claim(uid: int) -> None:
+        try:
+            barrier.wait()
+            results[uid] = service.next_assignment(db, campaign_id, uid)
+        except BaseException as exc:  # noqa: BLE001 - reported below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=claim, args=(u,)) for u in users]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    with db.session() as s:
+        leases = list(s.scalars(select(Lease)))
+    per_task = Counter(lease.task_id for lease in leases)
+    assert len(per_task) == 3 and set(per_task.values()) == {2}
+    assert sum(v is not None for v in results.values()) == 6

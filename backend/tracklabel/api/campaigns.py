@@ -1,0 +1,197 @@
+"""Admin endpoints for phase-1 campaigns."""
+
+from __future__ import annotations
+
+import datetime as dt
+
+from fastapi import APIRouter, Request, status
+from fastapi.responses import Response
+from pydantic import BaseModel, Field
+
+from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep
+from tracklabel.api.schemas import WorkerIn, WorkerOut
+from tracklabel.auth import service as auth_service
+from tracklabel.phase1 import progress, repository, service
+from tracklabel.tasks.models import Campaign
+
+router = APIRouter(prefix="/api/campaigns", tags=["campaigns"])
+
+
+class CampaignIn(BaseModel):
+    name: str = Field(min_length=1, max_length=128)
+    video_ids: list[int] = Field(min_length=1, max_length=10_000)
+    segment_length: int = Field(default=0, ge=0)
+    redundancy: int = Field(default=1, ge=1, le=20)
+    lease_seconds: int = Field(default=1800, ge=30, le=7 * 86400)
+    gold_share: float = Field(default=0.0, ge=0, le=1)
+    completion_code: str | None = Field(default=None, min_length=1, max_length=64)
+    redirect_url: str | None = Field(default=None, max_length=1024)
+
+
+class CampaignPatch(BaseModel):
+    status: str
+
+
+class CampaignOut(BaseModel):
+    id: int
+    name: str
+    segment_length: int
+    redundancy: int
+    lease_seconds: int
+    gold_share: float
+    completion_code: str
+    redirect_url: str | None
+    status: str
+    created_at: dt.datetime
+    link: str
+    video_ids: list[int]
+
+
+class CampaignCreatedOut(CampaignOut):
+    tasks: int
+    tracks: int
+    skipped_tracks: int
+
+
+class VideoProgressOut(BaseModel):
+    video_id: int
+    name: str
+    tracks: int
+    tracks_done: int
+    segments: int
+    slots: int
+    slots_submitted: int
+    active_leases: int
+
+
+class WorkerProgressOut(BaseModel):
+    user_id: int
+    display_name: str
+    platform: str | None
+    external_id: str | None
+    answers: int
+    segments_submitted: int
+    active_leases: int
+    seconds_working: float
+    median_seconds_per_answer: float | None
+
+
+class ProgressOut(BaseModel):
+    campaign_id: int
+    videos: list[VideoProgressOut]
+    workers: list[WorkerProgressOut]
+
+
+def _out(request: Request, secret: str, session: SessionDep, c: Campaign) -> dict[str, object]:
+    token = service.campaign_token(secret, c)
+    return {
+        "id": c.id,
+        "name": c.name,
+        "segment_length": c.segment_length,
+        "redundancy": c.redundancy,
+        "lease_seconds": c.lease_seconds,
+        "gold_share": c.gold_share,
+        "completion_code": c.completion_code,
+        "redirect_url": c.redirect_url,
+        "status": c.status,
+        "created_at": c.created_at,
+        "link": f"{request.base_url}c/{token}",
+        "video_ids": [v.id for v in repository.campaign_videos(session, c.id)],
+    }
+
+
+@router.post("", status_code=status.HTTP_201_CREATED)
+def create_campaign(
+    body: CampaignIn,
+    request: Request,
+    admin: AdminUser,
+    session: SessionDep,
+    settings: SettingsDep,
+) -> CampaignCreatedOut:
+    spec = service.CampaignSpec(**body.model_dump())
+    created = service.create_campaign(session, spec, admin.id)
+    return CampaignCreatedOut(
+        **_out(request, settings.secret_key, session, created.campaign),
+        tasks=created.tasks,
+        tracks=created.tracks,
+        skipped_tracks=created.skipped_tracks,
+    )
+
+
+@router.get("")
+def list_campaigns(
+    request: Request, _admin: AdminUser, session: SessionDep, settings: SettingsDep
+) -> list[CampaignOut]:
+    return [
+        CampaignOut.model_validate(_out(request, settings.secret_key, session, c))
+        for c in repository.list_campaigns(session)
+    ]
+
+
+@router.get("/{campaign_id}")
+def get_campaign(
+    campaign_id: int,
+    request: Request,
+    _admin: AdminUser,
+    session: SessionDep,
+    settings: SettingsDep,
+) -> CampaignOut:
+    c = service.get_campaign(session, campaign_id)
+    return CampaignOut.model_validate(_out(request, settings.secret_key, session, c))
+
+
+@router.patch("/{campaign_id}")
+def update_campaign(
+    campaign_id: int,
+    body: CampaignPatch,
+    request: Request,
+    _admin: AdminUser,
+    session: SessionDep,
+    settings: SettingsDep,
+) -> CampaignOut:
+    c = service.set_status(session, service.get_campaign(session, campaign_id), body.status)
+    return CampaignOut.model_validate(_out(request, settings.secret_key, session, c))
+
+
+@router.get("/{campaign_id}/progress")
+def campaign_progress(campaign_id: int, _admin: AdminUser, session: SessionDep) -> ProgressOut:
+    p = progress.campaign_progress(session, service.get_campaign(session, campaign_id))
+    return ProgressOut.model_validate(p, from_attributes=True)
+
+
+@router.get(
+    "/{campaign_id}/workers.csv",
+    response_class=Response,
+    responses={200: {"content": {"text/csv": {}}}},
+)
+def workers_csv(campaign_id: int, _admin: AdminUser, session: SessionDep) -> Response:
+    """Work per worker, for paying crowd workers."""
+    c = service.get_campaign(session, campaign_id)
+    body = progress.workers_csv(progress.campaign_progress(session, c))
+    filename = f"campaign-{c.id}-workers.csv"
+    return Response(
+        body,
+        media_type="text/csv",
+        headers={"Content-Disposition": f'attachment; filename="{filename}"'},
+    )
+
+
+@router.post("/{campaign_id}/workers", status_code=status.HTTP_201_CREATED)
+def create_campaign_worker(
+    campaign_id: int,
+    body: WorkerIn,
+    request: Request,
+    _admin: AdminUser,
+    session: SessionDep,
+    settings: SettingsDep,
+) -> WorkerOut:
+    """A worker with a personal signed link that opens this campaign."""
+    c = service.get_campaign(session, campaign_id)
+    worker = auth_service.create_worker(session, display_name=body.display_name, external_id=None)
+    token = auth_service.worker_link_token(settings.secret_key, worker)
+    ctoken = service.campaign_token(settings.secret_key, c)
+    return WorkerOut(
+        id=worker.id,
+        display_name=worker.display_name,
+        link=f"{request.base_url}w/{token}?campaign={ctoken}",
+    )

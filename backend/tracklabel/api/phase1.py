@@ -1,0 +1,205 @@
+"""Crowd workers' phase-1 endpoints: entry, next segment, answers, heartbeat, submit."""
+
+from __future__ import annotations
+
+import datetime as dt
+
+from fastapi import APIRouter, Response, status
+from pydantic import BaseModel, Field
+
+from tracklabel.api.auth import set_session_cookie
+from tracklabel.api.deps import CurrentUser, DatabaseDep, SessionDep, SettingsDep
+from tracklabel.api.schemas import SessionOut
+from tracklabel.auth import service as auth_service
+from tracklabel.phase1 import service
+
+router = APIRouter(prefix="/api/phase1", tags=["phase1"])
+
+
+class EnterIn(BaseModel):
+    params: dict[str, str] = Field(default_factory=dict, max_length=20)
+
+
+class CampaignRef(BaseModel):
+    id: int
+    name: str
+    status: str
+
+
+class EnterOut(SessionOut):
+    campaign: CampaignRef
+
+
+class VideoRef(BaseModel):
+    id: int
+    width: int
+    height: int
+    num_frames: int
+    fps: float
+
+
+class QueryRef(BaseModel):
+    frame: int
+    x: float
+    y: float
+    bbox: list[float] | None
+
+
+class AnswerOut(BaseModel):
+    frame: int
+    visible: bool
+    x: float | None
+    y: float | None
+
+
+class AssignmentOut(BaseModel):
+    id: int
+    task_id: int
+    campaign: CampaignRef
+    video: VideoRef
+    query: QueryRef
+    frames: list[int]
+    answers: list[AnswerOut]
+    expires_at: dt.datetime
+    lease_seconds: int
+    submitted: bool
+    segment_index: int
+    segment_count: int
+    completion_code: str | None
+    redirect_url: str | None
+
+
+class AnswerIn(BaseModel):
+    idempotency_key: str = Field(min_length=8, max_length=64)
+    frame: int = Field(ge=0)
+    visible: bool
+    x: float | None = None
+    y: float | None = None
+    duration_ms: int | None = Field(default=None, ge=0)
+
+
+class AnswersIn(BaseModel):
+    answers: list[AnswerIn] = Field(min_length=1, max_length=500)
+
+
+class SavedOut(BaseModel):
+    idempotency_key: str
+    answer_id: int
+    frame: int
+
+
+class SaveOut(BaseModel):
+    saved: list[SavedOut]
+    lease_active: bool
+
+
+class HeartbeatOut(BaseModel):
+    expires_at: dt.datetime
+
+
+class SubmitOut(BaseModel):
+    completion_code: str
+    redirect_url: str | None
+    consolidated: bool
+
+
+def _assignment_out(a: service.Assignment) -> AssignmentOut:
+    c = a.campaign
+    done = a.lease.submitted_at is not None
+    return AssignmentOut(
+        id=a.lease.id,
+        task_id=a.task.id,
+        campaign=CampaignRef(id=c.id, name=c.name, status=c.status),
+        video=VideoRef(
+            id=a.video.id,
+            width=a.video.width,
+            height=a.video.height,
+            num_frames=a.video.num_frames,
+            fps=a.video.fps,
+        ),
+        query=QueryRef(frame=a.query.frame, x=a.query.x, y=a.query.y, bbox=a.query.bbox),
+        frames=a.task.frames,
+        answers=[
+            AnswerOut(frame=f, visible=x.visible, x=x.x, y=x.y)
+            for f, x in sorted(a.answers.items())
+        ],
+        expires_at=a.lease.expires_at,
+        lease_seconds=c.lease_seconds,
+        submitted=done,
+        segment_index=a.task.segment_index,
+        segment_count=a.segment_count,
+        completion_code=c.completion_code if done else None,
+        redirect_url=c.redirect_url if done else None,
+    )
+
+
+@router.post("/enter/{token}")
+def enter(
+    token: str, body: EnterIn, response: Response, session: SessionDep, settings: SettingsDep
+) -> EnterOut:
+    """A worker arrives through a campaign link with the crowd platform's ids."""
+    user, campaign = service.enter_campaign(session, settings.secret_key, token, body.params)
+    issued = auth_service.start_session(session, user, settings.session_days)
+    out = set_session_cookie(response, settings, issued)
+    return EnterOut(
+        user=out.user,
+        csrf_token=out.csrf_token,
+        campaign=CampaignRef(id=campaign.id, name=campaign.name, status=campaign.status),
+    )
+
+
+@router.get("/campaigns/resolve/{token}")
+def resolve_campaign(
+    token: str, _user: CurrentUser, session: SessionDep, settings: SettingsDep
+) -> CampaignRef:
+    c = service.campaign_from_token(session, settings.secret_key, token)
+    return CampaignRef(id=c.id, name=c.name, status=c.status)
+
+
+@router.post(
+    "/campaigns/{campaign_id}/next",
+    response_model=AssignmentOut,
+    responses={204: {"description": "no work left in this campaign"}},
+)
+def next_assignment(
+    campaign_id: int, user: CurrentUser, db: DatabaseDep, session: SessionDep
+) -> AssignmentOut | Response:
+    """The worker's current segment (to resume), else a new one under a lease."""
+    lease_id = service.next_assignment(db, campaign_id, user.id)
+    if lease_id is None:
+        return Response(status_code=status.HTTP_204_NO_CONTENT)
+    return _assignment_out(service.get_assignment(session, lease_id, user))
+
+
+@router.get("/assignments/{lease_id}")
+def get_assignment(lease_id: int, user: CurrentUser, session: SessionDep) -> AssignmentOut:
+    return _assignment_out(service.get_assignment(session, lease_id, user))
+
+
+@router.post("/assignments/{lease_id}/heartbeat")
+def heartbeat(lease_id: int, user: CurrentUser, session: SessionDep) -> HeartbeatOut:
+    return HeartbeatOut(expires_at=service.heartbeat(session, lease_id, user).expires_at)
+
+
+@router.post("/assignments/{lease_id}/answers")
+def save_answers(lease_id: int, body: AnswersIn, user: CurrentUser, session: SessionDep) -> SaveOut:
+    """Idempotent: resending an answer with the same key stores nothing new."""
+    items = [service.AnswerIn(**a.model_dump()) for a in body.answers]
+    result = service.save_answers(session, lease_id, user, items)
+    return SaveOut(
+        saved=[
+            SavedOut(idempotency_key=a.idempotency_key, answer_id=a.id, frame=a.frame)
+            for a in result.saved
+        ],
+        lease_active=result.lease_active,
+    )
+
+
+@router.post("/assignments/{lease_id}/submit")
+def submit(lease_id: int, user: CurrentUser, session: SessionDep) -> SubmitOut:
+    result = service.submit(session, lease_id, user)
+    return SubmitOut(
+        completion_code=result.completion_code,
+        redirect_url=result.redirect_url,
+        consolidated=result.revision is not None,
+    )

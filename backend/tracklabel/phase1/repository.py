@@ -1,0 +1,232 @@
+"""Queries for campaigns, phase-1 tasks, leases and answers."""
+
+from __future__ import annotations
+
+import datetime as dt
+from collections.abc import Sequence
+
+from sqlalchemy import and_, func, or_, select
+from sqlalchemy.orm import Session
+
+from tracklabel.auth.models import User
+from tracklabel.media.models import Video
+from tracklabel.tasks.models import Campaign, CampaignVideo, Lease, Phase1Answer, Task
+from tracklabel.tracks.models import Query, Track, TrackRevision
+
+
+def get_campaign(session: Session, campaign_id: int) -> Campaign | None:
+    return session.get(Campaign, campaign_id)
+
+
+def get_campaign_by_name(session: Session, name: str) -> Campaign | None:
+    return session.scalar(select(Campaign).where(Campaign.name == name))
+
+
+def list_campaigns(session: Session, status: str | None = None) -> list[Campaign]:
+    stmt = select(Campaign).order_by(Campaign.id)
+    if status is not None:
+        stmt = stmt.where(Campaign.status == status)
+    return list(session.scalars(stmt))
+
+
+def campaign_videos(session: Session, campaign_id: int) -> list[Video]:
+    return list(
+        session.scalars(
+            select(Video)
+            .join(CampaignVideo, CampaignVideo.video_id == Video.id)
+            .where(CampaignVideo.campaign_id == campaign_id)
+            .order_by(Video.id)
+        )
+    )
+
+
+def tracks_needing_phase1(session: Session, video_id: int) -> list[tuple[Track, Query]]:
+    """Tracks with no phase-1 revision and no phase-1 task yet."""
+    has_rev = select(TrackRevision.id).where(
+        TrackRevision.track_id == Track.id, TrackRevision.phase == 1
+    )
+    has_task = select(Task.id).where(Task.track_id == Track.id, Task.kind == "phase1")
+    rows = session.execute(
+        select(Track, Query)
+        .join(Query, Query.id == Track.query_id)
+        .where(Track.video_id == video_id, ~has_rev.exists(), ~has_task.exists())
+        .order_by(Track.id)
+    )
+    return [(t, q) for t, q in rows]
+
+
+def live_condition(now: dt.datetime):  # type: ignore[no-untyped-def]
+    """A lease that holds a slot: submitted, or not yet expired (and not released)."""
+    return or_(
+        Lease.submitted_at.is_not(None),
+        and_(Lease.expires_at > now, Lease.released_at.is_(None)),
+    )
+
+
+def active_lease_for(
+    session: Session, user_id: int, campaign_id: int, now: dt.datetime
+) -> Lease | None:
+    return session.scalar(
+        select(Lease)
+        .join(Task, Task.id == Lease.task_id)
+        .where(
+            Lease.user_id == user_id,
+            Task.campaign_id == campaign_id,
+            Lease.submitted_at.is_(None),
+            Lease.released_at.is_(None),
+            Lease.expires_at > now,
+        )
+        .order_by(Lease.id)
+        .limit(1)
+    )
+
+
+def expired_unsubmitted_leases(
+    session: Session, user_id: int, campaign_id: int, now: dt.datetime
+) -> list[Lease]:
+    return list(
+        session.scalars(
+            select(Lease)
+            .join(Task, Task.id == Lease.task_id)
+            .where(
+                Lease.user_id == user_id,
+                Task.campaign_id == campaign_id,
+                Lease.submitted_at.is_(None),
+                Lease.expires_at <= now,
+            )
+            .order_by(Lease.id)
+        )
+    )
+
+
+def live_lease_count(session: Session, task_id: int, now: dt.datetime) -> int:
+    return int(
+        session.scalar(
+            select(func.count(Lease.id)).where(Lease.task_id == task_id, live_condition(now))
+        )
+        or 0
+    )
+
+
+def candidate_tasks(
+    session: Session, campaign_id: int, user_id: int, now: dt.datetime, limit: int = 20
+) -> list[Task]:
+    """Open tasks with a free slot that this person has never held, oldest first."""
+    live = (
+        select(func.count(Lease.id))
+        .where(Lease.task_id == Task.id, live_condition(now))
+        .scalar_subquery()
+    )
+    mine = select(Lease.id).where(Lease.task_id == Task.id, Lease.user_id == user_id)
+    return list(
+        session.scalars(
+            select(Task)
+            .where(
+                Task.campaign_id == campaign_id,
+                Task.kind == "phase1",
+                Task.status == "open",
+                live < Task.slots,
+                ~mine.exists(),
+            )
+            .order_by(Task.id)
+            .limit(limit)
+        )
+    )
+
+
+def lock_task(session: Session, task_id: int) -> Task | None:
+    # Postgres: serialises slot checks on one task; SQLite ignores FOR UPDATE (its single
+    # writer already serialises them).
+    return session.scalar(select(Task).where(Task.id == task_id).with_for_update())
+
+
+def get_lease(session: Session, lease_id: int) -> Lease | None:
+    return session.get(Lease, lease_id)
+
+
+def get_task(session: Session, task_id: int) -> Task | None:
+    return session.get(Task, task_id)
+
+
+def latest_answers(session: Session, lease_id: int) -> dict[int, Phase1Answer]:
+    """The newest answer per frame of one assignment."""
+    rows = session.scalars(
+        select(Phase1Answer).where(Phase1Answer.lease_id == lease_id).order_by(Phase1Answer.id)
+    )
+    latest: dict[int, Phase1Answer] = {}
+    for a in rows:
+        latest[a.frame] = a
+    return latest
+
+
+def answer_by_key(session: Session, key: str) -> Phase1Answer | None:
+    return session.scalar(select(Phase1Answer).where(Phase1Answer.idempotency_key == key))
+
+
+def answers_by_keys(session: Session, keys: Sequence[str]) -> dict[str, Phase1Answer]:
+    if not keys:
+        return {}
+    rows = session.scalars(select(Phase1Answer).where(Phase1Answer.idempotency_key.in_(list(keys))))
+    return {a.idempotency_key: a for a in rows}
+
+
+def track_tasks(session: Session, track_id: int, campaign_id: int) -> list[Task]:
+    return list(
+        session.scalars(
+            select(Task)
+            .where(Task.track_id == track_id, Task.campaign_id == campaign_id)
+            .order_by(Task.segment_index)
+        )
+    )
+
+
+def submitted_leases(session: Session, task_id: int) -> list[Lease]:
+    return list(
+        session.scalars(
+            select(Lease)
+            .where(Lease.task_id == task_id, Lease.submitted_at.is_not(None))
+            .order_by(Lease.submitted_at, Lease.id)
+        )
+    )
+
+
+def campaign_tasks(session: Session, campaign_id: int) -> list[tuple[Task, int]]:
+    """(task, video id) of every task in the campaign."""
+    rows = session.execute(
+        select(Task, Track.video_id)
+        .join(Track, Track.id == Task.track_id)
+        .where(Task.campaign_id == campaign_id)
+        .order_by(Task.id)
+    )
+    return [(t, int(v)) for t, v in rows]
+
+
+def campaign_leases(session: Session, campaign_id: int) -> list[tuple[Lease, User]]:
+    rows = session.execute(
+        select(Lease, User)
+        .join(Task, Task.id == Lease.task_id)
+        .join(User, User.id == Lease.user_id)
+        .where(Task.campaign_id == campaign_id)
+        .order_by(Lease.id)
+    )
+    return [(lease, user) for lease, user in rows]
+
+
+def campaign_answers(session: Session, campaign_id: int) -> list[Phase1Answer]:
+    return list(
+        session.scalars(
+            select(Phase1Answer)
+            .join(Task, Task.id == Phase1Answer.task_id)
+            .where(Task.campaign_id == campaign_id)
+            .order_by(Phase1Answer.id)
+        )
+    )
+
+
+def phase1_revision(session: Session, track_id: int) -> TrackRevision | None:
+    return session.scalar(
+        select(TrackRevision)
+        .where(TrackRevision.track_id == track_id, TrackRevision.phase == 1)
+        .order_by(TrackRevision.id.desc())
+        .limit(1)
+    )
