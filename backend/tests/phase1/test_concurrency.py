@@ -36,7 +36,7 @@ def test_parallel_claims_respect_the_slots(db: Database, store: MediaStore, tmp_
         try:
             barrier.wait()
             results[uid] = service.next_assignment(db, campaign_id, uid)
-        except BaseException as exc:  # noqa: BLE001 - reported below
+        except BaseException as exc:
             errors.append(exc)
 
     threads = [threading.Thread(target=claim, args=(u,)) for u in users]
