@@ -378,6 +378,9 @@ def seed_demo() -> None:
 from tracklabel.evaluation.command import register as _register_evaluation  # noqa: E402
 
 _register_evaluation(app)
+from tracklabel.export.command import register as _register_export  # noqa: E402
+
+_register_export(app)
 
 if __name__ == "__main__":  # pragma: no cover
     app(prog_name="tracklabel")

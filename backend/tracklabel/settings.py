@@ -27,6 +27,11 @@ class Settings(BaseSettings):
     session_days: int = Field(default=14, gt=0)
     frontend_dist: Path = REPO_ROOT / "frontend" / "dist"
     cookie_secure: bool = False
+    # Threads for blocking request work. FastAPI also needs one to serialise a sync route's
+    # response before the request's transaction commits: a SQLite writer waiting for a thread
+    # while every thread waits for its lock would deadlock, so there must be more threads
+    # than requests in flight.
+    threads: int = Field(default=64, ge=8, le=2048)
 
     @model_validator(mode="after")
     def _fill_defaults(self) -> Settings:

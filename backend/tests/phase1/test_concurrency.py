@@ -6,6 +6,7 @@ import threading
 from collections import Counter
 from pathlib import Path
 
+import pytest
 from sqlalchemy import select
 
 from tests import factories
@@ -16,17 +17,23 @@ from tracklabel.phase1 import service
 from tracklabel.tasks.models import Lease
 
 
-def test_parallel_claims_respect_the_slots(db: Database, store: MediaStore, tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ("tracks", "slots", "workers"),
+    [(3, 2, 12), (45, 1, 60)],  # the second has more open tasks than one candidate batch
+)
+def test_parallel_claims_respect_the_slots(
+    db: Database, store: MediaStore, tmp_path: Path, tracks: int, slots: int, workers: int
+) -> None:
     vid, _v, _p = factories.synth_video(db, store, tmp_path, frames=6)
-    factories.manual_queries(db, store, vid, [(0, 10.5 + i, 20.5) for i in range(3)])
+    factories.manual_queries(db, store, vid, [(0, 10.5 + i, 20.5) for i in range(tracks)])
     with db.session() as s:
         created = service.create_campaign(
-            s, service.CampaignSpec(name="race", video_ids=[vid], redundancy=2), None
+            s, service.CampaignSpec(name="race", video_ids=[vid], redundancy=slots), None
         )
         campaign_id = created.campaign.id
         users = [
             auth_service.create_worker(s, display_name=f"w{i}", platform="t", external_id=str(i)).id
-            for i in range(12)
+            for i in range(workers)
         ]
     results: dict[int, int | None] = {}
     errors: list[BaseException] = []
@@ -48,5 +55,6 @@ def test_parallel_claims_respect_the_slots(db: Database, store: MediaStore, tmp_
     with db.session() as s:
         leases = list(s.scalars(select(Lease)))
     per_task = Counter(lease.task_id for lease in leases)
-    assert len(per_task) == 3 and set(per_task.values()) == {2}
-    assert sum(v is not None for v in results.values()) == 6
+    # every slot is taken, none twice, and whoever got nothing found the campaign full
+    assert len(per_task) == tracks and set(per_task.values()) == {slots}
+    assert sum(v is not None for v in results.values()) == tracks * slots

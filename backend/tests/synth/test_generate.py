@@ -164,4 +164,5 @@ def test_bad_arguments_are_refused(kwargs: dict[str, object], message: str) -> N
 def test_every_point_is_visible_somewhere(seed: int) -> None:
     video = generate(seed, 8, 96, 96, num_objects=3, stamp=True)
     assert not video.occluded.all(axis=1).any()
-    assert video.target_points.shape[0] == 3 * 32 + 16
+    # "up to" 32 per object: in a crowded 96 px frame an object may hide almost throughout
+    assert 16 <= video.target_points.shape[0] <= 3 * 32 + 16

@@ -2,22 +2,52 @@
 
 from __future__ import annotations
 
+import gc
 import logging
+from collections.abc import AsyncIterator, Callable
+from contextlib import AbstractAsyncContextManager, asynccontextmanager
 
+import anyio.to_thread
 from fastapi import FastAPI
 
-from tracklabel.api import auth, campaigns, datasets, health, phase1, queries, videos, workers
+from tracklabel.api import (
+    auth,
+    campaigns,
+    datasets,
+    exports,
+    health,
+    phase1,
+    queries,
+    videos,
+    workers,
+)
 from tracklabel.api.errors import install_error_handlers
 from tracklabel.api.frontend import install_frontend
+from tracklabel.api.timing import ServerTimingMiddleware
 from tracklabel.db import Database
 from tracklabel.media.storage import MediaStore
 from tracklabel.settings import Settings, get_settings
+
+
+def _lifespan(settings: Settings) -> Callable[[FastAPI], AbstractAsyncContextManager[None]]:
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        anyio.to_thread.current_default_thread_limiter().total_tokens = settings.threads
+        # Everything loaded at start-up lives as long as the server: keep it out of the
+        # collector's full passes, which otherwise stall requests for tens of ms.
+        gc.collect()
+        gc.freeze()
+        yield
+        app.state.db.dispose()
+
+    return lifespan
 
 
 def create_app(settings: Settings | None = None, db: Database | None = None) -> FastAPI:
     settings = settings or get_settings()
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s")
     app = FastAPI(
+        lifespan=_lifespan(settings),
         title="Tracklabel",
         version="0.1.0",
         openapi_url="/api/openapi.json",
@@ -29,6 +59,7 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
     settings.media_root.mkdir(parents=True, exist_ok=True)
     app.state.store = MediaStore(settings.media_root)
     install_error_handlers(app)
+    app.add_middleware(ServerTimingMiddleware)
     for router in (
         health.router,
         auth.router,
@@ -38,6 +69,7 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
         queries.router,
         campaigns.router,
         phase1.router,
+        exports.router,
     ):
         app.include_router(router)
     install_frontend(app, settings.frontend_dist)

@@ -3,12 +3,13 @@ from __future__ import annotations
 from fastapi import APIRouter, Request, Response, status
 
 from tracklabel.api.deps import SESSION_COOKIE, AuthDep, SessionDep, SettingsDep
+from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import LoginIn, SessionOut, UserOut, WorkerLinkIn
 from tracklabel.auth import service
 from tracklabel.auth.service import IssuedSession
 from tracklabel.settings import Settings
 
-router = APIRouter(prefix="/api/auth", tags=["auth"])
+router = APIRouter(prefix="/api/auth", tags=["auth"], route_class=TransactionalRoute)
 
 
 def set_session_cookie(response: Response, settings: Settings, issued: IssuedSession) -> SessionOut:

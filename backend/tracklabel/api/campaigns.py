@@ -9,12 +9,13 @@ from fastapi.responses import Response
 from pydantic import BaseModel, Field
 
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep
+from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import WorkerIn, WorkerOut
 from tracklabel.auth import service as auth_service
 from tracklabel.phase1 import progress, repository, service
 from tracklabel.tasks.models import Campaign
 
-router = APIRouter(prefix="/api/campaigns", tags=["campaigns"])
+router = APIRouter(prefix="/api/campaigns", tags=["campaigns"], route_class=TransactionalRoute)
 
 
 class CampaignIn(BaseModel):

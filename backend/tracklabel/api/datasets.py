@@ -4,11 +4,12 @@ from fastapi import APIRouter, Request, status
 from starlette.concurrency import run_in_threadpool
 
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
+from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import DatasetIn, DatasetOut, IngestOut, VideoOut
 from tracklabel.api.uploads import receive_upload
 from tracklabel.media import repository, service
 
-router = APIRouter(prefix="/api/datasets", tags=["datasets"])
+router = APIRouter(prefix="/api/datasets", tags=["datasets"], route_class=TransactionalRoute)
 
 
 @router.get("")

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import hmac
-from collections.abc import Callable, Iterator
-from typing import Annotated
+from collections.abc import Awaitable, Callable, Iterator
+from dataclasses import dataclass
+from typing import Annotated, TypeVar
 
 from fastapi import Depends, Request
 from sqlalchemy.orm import Session
+from starlette.concurrency import run_in_threadpool
 
 from tracklabel.auth import service as auth_service
 from tracklabel.auth.models import AuthSession, Role, User
@@ -21,17 +23,19 @@ CSRF_HEADER = "X-CSRF-Token"
 SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
 
 
-def get_database(request: Request) -> Database:
+# Dependencies without I/O are async: FastAPI runs sync ones in a pool thread, and a thread
+# hop per dependency adds up on every request.
+async def get_database(request: Request) -> Database:
     db: Database = request.app.state.db
     return db
 
 
-def get_settings(request: Request) -> Settings:
+async def get_settings(request: Request) -> Settings:
     settings: Settings = request.app.state.settings
     return settings
 
 
-def get_store(request: Request) -> MediaStore:
+async def get_store(request: Request) -> MediaStore:
     store: MediaStore = request.app.state.store
     return store
 
@@ -48,30 +52,71 @@ DatabaseDep = Annotated[Database, Depends(get_database)]
 StoreDep = Annotated[MediaStore, Depends(get_store)]
 
 
-def get_auth(request: Request, session: SessionDep) -> tuple[User, AuthSession]:
-    token = request.cookies.get(SESSION_COOKIE)
-    resolved = auth_service.resolve_session(session, token) if token else None
+@dataclass(frozen=True)
+class Credentials:
+    """What a request presents: its session cookie, method and CSRF header."""
+
+    token: str | None
+    method: str
+    csrf: str
+
+    @classmethod
+    def of(cls, request: Request) -> Credentials:
+        return cls(
+            request.cookies.get(SESSION_COOKIE),
+            request.method,
+            request.headers.get(CSRF_HEADER, ""),
+        )
+
+
+def authenticate(session: Session, creds: Credentials) -> tuple[User, AuthSession]:
+    resolved = auth_service.resolve_session(session, creds.token) if creds.token else None
     if resolved is None:
         raise Unauthorized("please log in", code="not_authenticated")
     user, auth = resolved
-    if request.method not in SAFE_METHODS:
-        sent = request.headers.get(CSRF_HEADER, "")
-        if not hmac.compare_digest(sent.encode(), auth.csrf_token.encode()):
-            raise Forbidden("missing or wrong CSRF token", code="csrf_failed")
+    if creds.method not in SAFE_METHODS and not hmac.compare_digest(
+        creds.csrf.encode(), auth.csrf_token.encode()
+    ):
+        raise Forbidden("missing or wrong CSRF token", code="csrf_failed")
     return user, auth
+
+
+def get_auth(request: Request, session: SessionDep) -> tuple[User, AuthSession]:
+    return authenticate(session, Credentials.of(request))
+
+
+T = TypeVar("T")
+
+
+def _run_authenticated(db: Database, creds: Credentials, work: Callable[[Session, User], T]) -> T:
+    with db.session() as session:
+        user, _auth = authenticate(session, creds)
+        return work(session, user)
+
+
+async def in_one_thread(request: Request, work: Callable[[Session, User], T]) -> T:
+    """Authenticate and run ``work`` in one pool thread, in one committed transaction.
+
+    For the hottest endpoints (saves, frames): the dependency chain costs a thread hop per
+    sync dependency, plus one to serialise a sync endpoint's response; on a loaded 2-core
+    machine those hops were most of a save's latency. ``work`` gets the session and the
+    authenticated user; the response is built back on the event loop.
+    """
+    db: Database = request.app.state.db
+    return await run_in_threadpool(_run_authenticated, db, Credentials.of(request), work)
 
 
 AuthDep = Annotated[tuple[User, AuthSession], Depends(get_auth, scope="function")]
 
 
-def get_current_user(auth: AuthDep) -> User:
+async def get_current_user(auth: AuthDep) -> User:
     return auth[0]
 
 
-def require_roles(*roles: Role) -> Callable[[User], User]:
+def require_roles(*roles: Role) -> Callable[[User], Awaitable[User]]:
     allowed = frozenset(roles)
 
-    def check(user: Annotated[User, Depends(get_current_user, scope="function")]) -> User:
+    async def check(user: Annotated[User, Depends(get_current_user, scope="function")]) -> User:
         if user.role not in allowed:
             raise Forbidden(f"this needs the {' or '.join(r.value for r in roles)} role")
         return user

@@ -4,16 +4,19 @@ from __future__ import annotations
 
 import datetime as dt
 
-from fastapi import APIRouter, Response, status
+from fastapi import APIRouter, Request, Response, status
 from pydantic import BaseModel, Field
+from sqlalchemy.orm import Session
 
 from tracklabel.api.auth import set_session_cookie
-from tracklabel.api.deps import CurrentUser, DatabaseDep, SessionDep, SettingsDep
+from tracklabel.api.deps import CurrentUser, DatabaseDep, SessionDep, SettingsDep, in_one_thread
+from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import SessionOut
 from tracklabel.auth import service as auth_service
+from tracklabel.auth.models import User
 from tracklabel.phase1 import service
 
-router = APIRouter(prefix="/api/phase1", tags=["phase1"])
+router = APIRouter(prefix="/api/phase1", tags=["phase1"], route_class=TransactionalRoute)
 
 
 class EnterIn(BaseModel):
@@ -84,7 +87,6 @@ class AnswersIn(BaseModel):
 
 class SavedOut(BaseModel):
     idempotency_key: str
-    answer_id: int
     frame: int
 
 
@@ -165,34 +167,43 @@ def next_assignment(
     campaign_id: int, user: CurrentUser, db: DatabaseDep, session: SessionDep
 ) -> AssignmentOut | Response:
     """The worker's current segment (to resume), else a new one under a lease."""
-    lease_id = service.next_assignment(db, campaign_id, user.id)
+    lease_id = service.next_assignment(db, campaign_id, user.id, session)
     if lease_id is None:
         return Response(status_code=status.HTTP_204_NO_CONTENT)
     return _assignment_out(service.get_assignment(session, lease_id, user))
 
 
 @router.get("/assignments/{lease_id}")
-def get_assignment(lease_id: int, user: CurrentUser, session: SessionDep) -> AssignmentOut:
-    return _assignment_out(service.get_assignment(session, lease_id, user))
+async def get_assignment(lease_id: int, request: Request) -> AssignmentOut:
+    def work(session: Session, user: User) -> AssignmentOut:
+        return _assignment_out(service.get_assignment(session, lease_id, user))
+
+    return await in_one_thread(request, work)
 
 
 @router.post("/assignments/{lease_id}/heartbeat")
-def heartbeat(lease_id: int, user: CurrentUser, session: SessionDep) -> HeartbeatOut:
-    return HeartbeatOut(expires_at=service.heartbeat(session, lease_id, user).expires_at)
+async def heartbeat(lease_id: int, request: Request) -> HeartbeatOut:
+    def work(session: Session, user: User) -> HeartbeatOut:
+        return HeartbeatOut(expires_at=service.heartbeat(session, lease_id, user).expires_at)
+
+    return await in_one_thread(request, work)
 
 
 @router.post("/assignments/{lease_id}/answers")
-def save_answers(lease_id: int, body: AnswersIn, user: CurrentUser, session: SessionDep) -> SaveOut:
+async def save_answers(lease_id: int, body: AnswersIn, request: Request) -> SaveOut:
     """Idempotent: resending an answer with the same key stores nothing new."""
     items = [service.AnswerIn(**a.model_dump()) for a in body.answers]
-    result = service.save_answers(session, lease_id, user, items)
-    return SaveOut(
-        saved=[
-            SavedOut(idempotency_key=a.idempotency_key, answer_id=a.id, frame=a.frame)
-            for a in result.saved
-        ],
-        lease_active=result.lease_active,
-    )
+
+    def work(session: Session, user: User) -> SaveOut:
+        result = service.save_answers(session, lease_id, user, items)
+        return SaveOut(
+            saved=[
+                SavedOut(idempotency_key=a.idempotency_key, frame=a.frame) for a in result.saved
+            ],
+            lease_active=result.lease_active,
+        )
+
+    return await in_one_thread(request, work)
 
 
 @router.post("/assignments/{lease_id}/submit")

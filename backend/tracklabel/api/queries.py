@@ -5,6 +5,7 @@ from pydantic import BaseModel, Field
 from starlette.concurrency import run_in_threadpool
 
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
+from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.uploads import receive_upload
 from tracklabel.errors import InvalidInput
 from tracklabel.media import service as media_service
@@ -13,7 +14,7 @@ from tracklabel.queries import mask_import, repository, service
 from tracklabel.queries.sampling import SamplingParams
 from tracklabel.tracks.models import Query
 
-router = APIRouter(tags=["queries"])
+router = APIRouter(tags=["queries"], route_class=TransactionalRoute)
 
 
 class ObjectOut(BaseModel):

@@ -1,13 +1,18 @@
 from __future__ import annotations
 
+from pathlib import Path
+
 from fastapi import APIRouter, Request, Response
 from fastapi.responses import FileResponse
+from sqlalchemy.orm import Session
 
-from tracklabel.api.deps import CurrentUser, SessionDep, StoreDep
+from tracklabel.api.deps import CurrentUser, SessionDep, StoreDep, in_one_thread
+from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import VideoOut
+from tracklabel.auth.models import User
 from tracklabel.media import service
 
-router = APIRouter(prefix="/api/videos", tags=["videos"])
+router = APIRouter(prefix="/api/videos", tags=["videos"], route_class=TransactionalRoute)
 
 # Frames never change once ingested (a re-ingest gets a new storage key), so they
 # are cached forever by the browser, privately because access depends on the user.
@@ -33,18 +38,15 @@ def get_video(video_id: int, user: CurrentUser, session: SessionDep) -> VideoOut
     response_class=Response,
     responses={200: {"content": {"image/jpeg": {}}}, 304: {"description": "not modified"}},
 )
-def get_frame(
-    video_id: int,
-    t: int,
-    request: Request,
-    user: CurrentUser,
-    session: SessionDep,
-    store: StoreDep,
-) -> Response:
-    video = service.get_video(session, video_id)
-    service.ensure_can_view(session, user, video)
-    path = service.frame_path(store, video, t)
-    etag = f'"{video.storage_key}-{t}"'
+async def get_frame(video_id: int, t: int, request: Request, store: StoreDep) -> Response:
+    """Frame t as JPEG. Frames are fetched many times a second while stepping: one thread hop."""
+
+    def work(session: Session, user: User) -> tuple[Path, str]:
+        video = service.get_video(session, video_id)
+        service.ensure_can_view(session, user, video)
+        return service.frame_path(store, video, t), f'"{video.storage_key}-{t}"'
+
+    path, etag = await in_one_thread(request, work)
     headers = {"ETag": etag, "Cache-Control": IMMUTABLE}
     if _etag_matches(request, etag):
         return Response(status_code=304, headers=headers)

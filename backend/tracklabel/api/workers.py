@@ -3,11 +3,12 @@ from __future__ import annotations
 from fastapi import APIRouter, Request, status
 
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep
+from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import WorkerIn, WorkerOut
 from tracklabel.auth import repository, service
 from tracklabel.auth.models import Role, User
 
-router = APIRouter(prefix="/api/workers", tags=["workers"])
+router = APIRouter(prefix="/api/workers", tags=["workers"], route_class=TransactionalRoute)
 
 
 def _out(request: Request, secret: str, worker: User) -> WorkerOut:

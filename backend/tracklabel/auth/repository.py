@@ -31,10 +31,16 @@ def list_users(session: Session, role: Role | None = None) -> list[User]:
     return list(session.scalars(stmt))
 
 
-def get_live_session(session: Session, session_id: str, now: dt.datetime) -> AuthSession | None:
-    return session.scalar(
-        select(AuthSession).where(AuthSession.id == session_id, AuthSession.expires_at > now)
-    )
+def get_live_session(
+    session: Session, session_id: str, now: dt.datetime
+) -> tuple[AuthSession, User] | None:
+    """The session and its user in one round trip (every request does this)."""
+    row = session.execute(
+        select(AuthSession, User)
+        .join(User, User.id == AuthSession.user_id)
+        .where(AuthSession.id == session_id, AuthSession.expires_at > now)
+    ).first()
+    return (row[0], row[1]) if row is not None else None
 
 
 def delete_session(session: Session, session_id: str) -> None:

@@ -101,13 +101,11 @@ def start_session(session: Session, user: User, days: int) -> IssuedSession:
 
 
 def resolve_session(session: Session, token: str) -> tuple[User, AuthSession] | None:
-    auth = repository.get_live_session(session, tokens.digest(token), utcnow())
-    if auth is None:
+    found = repository.get_live_session(session, tokens.digest(token), utcnow())
+    if found is None:
         return None
-    user = repository.get_user(session, auth.user_id)
-    if user is None or not user.is_active:
-        return None
-    return user, auth
+    auth, user = found
+    return (user, auth) if user.is_active else None
 
 
 def end_session(session: Session, token: str) -> None:

@@ -175,8 +175,16 @@ def register(app: typer.Typer) -> None:
 
     @app.command("stats")
     def stats_cli(
-        root: Annotated[Path, typer.Argument(help="ITTO-layout root")],
+        target: Annotated[
+            str,
+            typer.Argument(metavar="DATASET|ROOT", help="ITTO-layout root, or a dataset's name"),
+        ],
         fmt: Annotated[str, typer.Option("--format", help="md|json")] = "md",
     ) -> None:
-        """Dataset statistics (paper Tables 1, 2, 6, 7) of an ITTO tree."""
-        raise typer.Exit(stats_command(root, fmt))
+        """Dataset statistics (paper Tables 1, 2, 6, 7) of an ITTO tree or a stored dataset."""
+        if Path(target).is_dir():
+            raise typer.Exit(stats_command(Path(target), fmt))
+        # Imported here: statistics of a file tree need no database.
+        from tracklabel.export.command import dataset_stats_command
+
+        raise typer.Exit(dataset_stats_command(target, fmt))

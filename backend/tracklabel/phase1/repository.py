@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import datetime as dt
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 
-from sqlalchemy import and_, func, or_, select
+from sqlalchemy import and_, func, or_, select, true
 from sqlalchemy.orm import Session
 
 from tracklabel.auth.models import User
@@ -109,7 +109,12 @@ def live_lease_count(session: Session, task_id: int, now: dt.datetime) -> int:
 
 
 def candidate_tasks(
-    session: Session, campaign_id: int, user_id: int, now: dt.datetime, limit: int = 20
+    session: Session,
+    campaign_id: int,
+    user_id: int,
+    now: dt.datetime,
+    exclude: Collection[int] = (),
+    limit: int = 20,
 ) -> list[Task]:
     """Open tasks with a free slot that this person has never held, oldest first."""
     live = (
@@ -127,6 +132,7 @@ def candidate_tasks(
                 Task.status == "open",
                 live < Task.slots,
                 ~mine.exists(),
+                Task.id.not_in(list(exclude)) if exclude else true(),
             )
             .order_by(Task.id)
             .limit(limit)
@@ -144,8 +150,40 @@ def get_lease(session: Session, lease_id: int) -> Lease | None:
     return session.get(Lease, lease_id)
 
 
-def get_task(session: Session, task_id: int) -> Task | None:
-    return session.get(Task, task_id)
+def lease_parts(
+    session: Session, lease_id: int
+) -> tuple[Lease, Task, Track, Query, Video, Campaign] | None:
+    """An assignment with everything it needs, in one round trip (every save does this)."""
+    row = session.execute(
+        select(Lease, Task, Track, Query, Video, Campaign)
+        .join(Task, Task.id == Lease.task_id)
+        .join(Track, Track.id == Task.track_id)
+        .join(Query, Query.id == Track.query_id)
+        .join(Video, Video.id == Track.video_id)
+        .join(Campaign, Campaign.id == Task.campaign_id)
+        .where(Lease.id == lease_id)
+    ).first()
+    return None if row is None else (row[0], row[1], row[2], row[3], row[4], row[5])
+
+
+def insert_answers(session: Session, rows: list[dict[str, object]]) -> set[str]:
+    """Insert, skipping keys stored before: retries and races become no-ops, not errors.
+
+    Returns the keys actually inserted now.
+    """
+    if session.get_bind().dialect.name == "postgresql":
+        from sqlalchemy.dialects.postgresql import insert as pg_insert
+
+        pg = pg_insert(Phase1Answer).on_conflict_do_nothing(index_elements=["idempotency_key"])
+        result = session.execute(pg.returning(Phase1Answer.idempotency_key), rows)
+    else:
+        from sqlalchemy.dialects.sqlite import insert as sqlite_insert
+
+        lite = sqlite_insert(Phase1Answer).on_conflict_do_nothing(
+            index_elements=["idempotency_key"]
+        )
+        result = session.execute(lite.returning(Phase1Answer.idempotency_key), rows)
+    return set(result.scalars())
 
 
 def latest_answers(session: Session, lease_id: int) -> dict[int, Phase1Answer]:

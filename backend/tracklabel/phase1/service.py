@@ -173,13 +173,19 @@ def _is_sqlite_busy(exc: OperationalError) -> bool:
     return "locked" in str(exc.orig).lower() or "busy" in str(exc.orig).lower()
 
 
-def next_assignment(db: Database, campaign_id: int, user_id: int) -> int | None:
+def next_assignment(
+    db: Database, campaign_id: int, user_id: int, request_session: Session | None = None
+) -> int | None:
     """The worker's current assignment, else a new one; None when there is no work left.
 
     Runs in its own short transaction so the slot check and the claim are atomic: Postgres
     locks the task row; SQLite takes its write lock first (a no-op update), which also makes
-    the snapshot fresh. Busy SQLite retries a few times.
+    the snapshot fresh. Busy SQLite retries a few times. The request's own transaction (which
+    only read the session) is committed first, so a request never holds two pooled
+    connections at once: under load that would deadlock the pool.
     """
+    if request_session is not None:
+        request_session.commit()
     for attempt in range(8):
         try:
             with db.session() as session:
@@ -210,22 +216,33 @@ def _claim(session: Session, campaign_id: int, user_id: int) -> int | None:
             return lease.id
     if campaign.status != "active":
         raise Conflict("this campaign is paused; please come back later", code="paused")
-    for candidate in repository.candidate_tasks(session, campaign_id, user_id, now):
-        task = repository.lock_task(session, candidate.id)
-        if task is None or repository.live_lease_count(session, task.id, now) >= task.slots:
-            continue
-        lease = Lease(
-            task_id=task.id,
-            user_id=user_id,
-            acquired_at=now,
-            heartbeat_at=now,
-            expires_at=now + dt.timedelta(seconds=campaign.lease_seconds),
-        )
-        session.add(lease)
-        session.flush()
-        log.info("phase1.lease.acquired lease_id=%s task_id=%s", lease.id, task.id)
-        return lease.id
+    # Under contention a batch of candidates can fill up while we wait for their locks:
+    # look again past the ones tried until none is left.
+    tried: set[int] = set()
+    while candidates := repository.candidate_tasks(session, campaign_id, user_id, now, tried):
+        for candidate in candidates:
+            tried.add(candidate.id)
+            task = repository.lock_task(session, candidate.id)
+            if task is None or repository.live_lease_count(session, task.id, now) >= task.slots:
+                continue
+            return _new_lease(session, task, user_id, campaign, now)
     return None
+
+
+def _new_lease(
+    session: Session, task: Task, user_id: int, campaign: Campaign, now: dt.datetime
+) -> int:
+    lease = Lease(
+        task_id=task.id,
+        user_id=user_id,
+        acquired_at=now,
+        heartbeat_at=now,
+        expires_at=now + dt.timedelta(seconds=campaign.lease_seconds),
+    )
+    session.add(lease)
+    session.flush()
+    log.info("phase1.lease.acquired lease_id=%s task_id=%s", lease.id, task.id)
+    return lease.id
 
 
 def _extend(lease: Lease, campaign: Campaign, now: dt.datetime) -> None:
@@ -245,41 +262,31 @@ class Assignment:
     segment_count: int
 
 
-def _own_lease(session: Session, lease_id: int, user: User) -> Lease:
-    lease = repository.get_lease(session, lease_id)
-    if lease is None:
+@dataclass
+class _Parts:
+    lease: Lease
+    task: Task
+    track: Track
+    query: Query
+    video: Video
+    campaign: Campaign
+
+
+def _own(session: Session, lease_id: int, user: User) -> _Parts:
+    found = repository.lease_parts(session, lease_id)
+    if found is None:
         raise NotFound(f"assignment {lease_id} does not exist")
-    if lease.user_id != user.id:
+    parts = _Parts(*found)
+    if parts.lease.user_id != user.id:
         raise Forbidden("this assignment belongs to someone else")
-    return lease
-
-
-def _parts(session: Session, lease: Lease) -> tuple[Task, Track, Query, Video, Campaign]:
-    task = repository.get_task(session, lease.task_id)
-    assert task is not None and task.campaign_id is not None
-    track = session.get(Track, task.track_id)
-    assert track is not None
-    query = session.get(Query, track.query_id)
-    video = session.get(Video, track.video_id)
-    campaign = repository.get_campaign(session, task.campaign_id)
-    assert query is not None and video is not None and campaign is not None
-    return task, track, query, video, campaign
+    return parts
 
 
 def get_assignment(session: Session, lease_id: int, user: User) -> Assignment:
-    lease = _own_lease(session, lease_id, user)
-    task, track, query, video, campaign = _parts(session, lease)
-    n = len(repository.track_tasks(session, track.id, campaign.id))
-    return Assignment(
-        lease,
-        task,
-        track,
-        query,
-        video,
-        campaign,
-        repository.latest_answers(session, lease.id),
-        n,
-    )
+    p = _own(session, lease_id, user)
+    n = len(repository.track_tasks(session, p.track.id, p.campaign.id))
+    answers = repository.latest_answers(session, p.lease.id)
+    return Assignment(p.lease, p.task, p.track, p.query, p.video, p.campaign, answers, n)
 
 
 def _keep_alive(session: Session, lease: Lease, task: Task, campaign: Campaign) -> bool:
@@ -288,7 +295,9 @@ def _keep_alive(session: Session, lease: Lease, task: Task, campaign: Campaign) 
     if lease.submitted_at is not None:
         return False
     if lease.expires_at > now:
-        _extend(lease, campaign, now)
+        # Saves come every few seconds: only write when half the lease has gone by.
+        if (lease.expires_at - now).total_seconds() < campaign.lease_seconds / 2:
+            _extend(lease, campaign, now)
         return True
     locked = repository.lock_task(session, task.id)
     if locked is not None and repository.live_lease_count(session, task.id, now) < task.slots:
@@ -298,11 +307,13 @@ def _keep_alive(session: Session, lease: Lease, task: Task, campaign: Campaign) 
 
 
 def heartbeat(session: Session, lease_id: int, user: User) -> Lease:
-    lease = _own_lease(session, lease_id, user)
+    p = _own(session, lease_id, user)
+    lease = p.lease
     if lease.submitted_at is not None:
         raise Conflict("this segment is submitted", code="submitted")
-    task, _track, _query, _video, campaign = _parts(session, lease)
-    if not _keep_alive(session, lease, task, campaign):
+    if lease.expires_at > utcnow():
+        _extend(lease, p.campaign, utcnow())
+    elif not _keep_alive(session, lease, p.task, p.campaign):
         raise Conflict(
             "your time for this segment ran out and it was given to someone else",
             code="lease_expired",
@@ -321,9 +332,15 @@ class AnswerIn:
     duration_ms: int | None = None
 
 
+@dataclass(frozen=True)
+class SavedAnswer:
+    idempotency_key: str
+    frame: int
+
+
 @dataclass
 class SaveResult:
-    saved: list[Phase1Answer]
+    saved: list[SavedAnswer]
     lease_active: bool
 
 
@@ -350,51 +367,46 @@ def save_answers(
     Answers on a lease that ran out are still stored (nothing typed is lost); they count once
     the lease is revived and submitted.
     """
-    lease = _own_lease(session, lease_id, user)
+    p = _own(session, lease_id, user)
+    lease = p.lease
     if lease.submitted_at is not None:
         raise Conflict("this segment is submitted and can no longer change", code="submitted")
     if not 1 <= len(items) <= 500:
         raise InvalidInput("send between 1 and 500 answers at a time")
-    task, _track, _query, video, campaign = _parts(session, lease)
-    frames = set(task.frames)
+    frames = set(p.task.frames)
     for item in items:
-        _validate(item, frames, video)
+        _validate(item, frames, p.video)
     keys = [i.idempotency_key for i in items]
     if len(set(keys)) != len(keys):
         raise InvalidInput("idempotency keys repeat within one request")
-    existing = repository.answers_by_keys(session, keys)
-    for key, answer in existing.items():
-        if answer.lease_id != lease.id:
-            raise Conflict(f"idempotency key {key!r} was used for another assignment")
-    saved = []
-    for item in items:
-        if item.idempotency_key in existing:
-            saved.append(existing[item.idempotency_key])
-            continue
-        answer = Phase1Answer(
-            idempotency_key=item.idempotency_key,
-            lease_id=lease.id,
-            task_id=task.id,
-            user_id=user.id,
-            frame=item.frame,
-            visible=item.visible,
-            x=item.x if item.visible else None,
-            y=item.y if item.visible else None,
-            duration_ms=item.duration_ms,
-        )
-        try:
-            with session.begin_nested():
-                session.add(answer)
-        except IntegrityError:
-            # The same retry arrived twice at once: the other one stored it.
-            other = repository.answer_by_key(session, item.idempotency_key)
-            if other is None:
-                raise
-            answer = other
-        saved.append(answer)
-    active = _keep_alive(session, lease, task, campaign)
+    now = utcnow()
+    rows: list[dict[str, object]] = [
+        {
+            "idempotency_key": i.idempotency_key,
+            "lease_id": lease.id,
+            "task_id": p.task.id,
+            "user_id": user.id,
+            "frame": i.frame,
+            "visible": i.visible,
+            "x": i.x if i.visible else None,
+            "y": i.y if i.visible else None,
+            "duration_ms": i.duration_ms,
+            "created_at": now,
+        }
+        for i in items
+    ]
+    inserted = repository.insert_answers(session, rows)
+    if len(inserted) == len(keys):
+        saved = [SavedAnswer(i.idempotency_key, i.frame) for i in items]
+    else:  # some were stored before (a retry): report what is stored, if it is ours
+        stored = repository.answers_by_keys(session, keys)
+        for key in keys:
+            if stored[key].lease_id != lease.id:
+                raise Conflict(f"idempotency key {key!r} was used for another assignment")
+        saved = [SavedAnswer(k, stored[k].frame) for k in keys]
+    active = _keep_alive(session, lease, p.task, p.campaign)
     session.flush()
-    log.info("phase1.label.saved lease_id=%s n=%s", lease.id, len(items))
+    log.debug("phase1.label.saved lease_id=%s n=%s new=%s", lease.id, len(items), len(inserted))
     return SaveResult(saved, active)
 
 
@@ -406,8 +418,15 @@ class SubmitResult:
 
 
 def submit(session: Session, lease_id: int, user: User) -> SubmitResult:
-    lease = _own_lease(session, lease_id, user)
-    task, track, query, video, campaign = _parts(session, lease)
+    p = _own(session, lease_id, user)
+    lease, task, track, query, video, campaign = (
+        p.lease,
+        p.task,
+        p.track,
+        p.query,
+        p.video,
+        p.campaign,
+    )
     if lease.submitted_at is not None:
         return SubmitResult(campaign.completion_code, campaign.redirect_url, None)
     answered = repository.latest_answers(session, lease.id)

@@ -1,0 +1,342 @@
+"""Importing an ITTO-layout tree as a dataset, so the public release can be viewed, refined and
+exported again (FORMATS.md "ITTO layout").
+
+Each ``annotations/<video>/`` becomes a video ingested through the ordinary ingest from
+``frames/<video>/`` (so its frames are re-encoded like any other), with one Query, Track and
+TrackRevision per track row, in file order (gradient, random, background). From the sidecar,
+when there is one: kind, object (a mask label), query frame and point, phase, annotators and
+machine-proposed frames. Without it: the kind of the file, no object, the query frame from
+column 3 (else the first visible frame) and the track's position there, and phase 2 — the
+public files are expert-refined tracks, which is what phase 2 produces. ``masks/<video>/`` is
+imported as the video's masks when present.
+
+Everything is checked before anything is written, and it all happens in the caller's
+transaction: a failure stores no row, and the ingest's rollback hooks remove the frames.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from sqlalchemy.orm import Session
+
+from tracklabel.errors import InvalidInput
+from tracklabel.evaluation.itto import (
+    KINDS,
+    GroundTruthVideo,
+    IttoFormatError,
+    list_itto_videos,
+    load_itto_video,
+    sorted_frame_files,
+)
+from tracklabel.export import repository
+from tracklabel.export.arrays import encode_points
+from tracklabel.export.plan import file_kind
+from tracklabel.media import service as media_service
+from tracklabel.media.decode import FRAME_NAME_RE
+from tracklabel.media.models import Dataset, Video, VideoObject
+from tracklabel.media.storage import MediaStore
+from tracklabel.queries import mask_import
+from tracklabel.queries import repository as query_repository
+from tracklabel.tracks.models import Query, Track, TrackRevision
+
+log = logging.getLogger(__name__)
+
+DEFAULT_PHASE = 2
+QUERY_KINDS = (*KINDS, "manual")
+# (what, done, total): "frames <video>" or "masks <video>".
+ImportProgress = Callable[[str, int, int | None], None]
+
+
+@dataclass(frozen=True)
+class ImportTrack:
+    kind: str
+    object_label: int | None
+    query_frame: int
+    query_xy: tuple[float, float]
+    phase: int
+    annotators: tuple[str, ...] = ()
+    machine_frames: tuple[int, ...] | None = None
+    source_ids: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class VideoSource:
+    name: str
+    frames_dir: Path
+    masks_dir: Path | None
+    fps: float | None
+    gt: GroundTruthVideo
+    tracks: list[ImportTrack]
+
+
+@dataclass
+class ImportResult:
+    dataset: Dataset
+    videos: list[tuple[Video, int]] = field(default_factory=list)  # (video, tracks)
+    warnings: list[str] = field(default_factory=list)
+
+
+def _bad(video: str, message: str) -> InvalidInput:
+    return InvalidInput(f"{video}: {message}", code="invalid_itto")
+
+
+def _read_json(path: Path, video: str) -> dict[str, Any]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise _bad(video, f"cannot read {path.name}: {exc}") from exc
+    if not isinstance(data, dict):
+        raise _bad(video, f"{path.name} must hold a JSON object")
+    return data
+
+
+def _is_int(v: object) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _sidecar_track(
+    entry: dict[str, Any], k: int, gt: GroundTruthVideo, origin: str, video: str
+) -> ImportTrack:
+    """Fields the evaluation loader does not check (it has checked kind, object and frame)."""
+    where = f"sidecar track {k}"
+    kind, qf = gt.kinds[k], int(gt.query_frames[k])
+    if kind not in QUERY_KINDS:
+        raise _bad(video, f"{where} has kind {kind!r}, not one of {', '.join(QUERY_KINDS)}")
+    if file_kind(kind) != origin:
+        raise _bad(video, f"{where} is {kind} but sits in the {origin} file")
+    xy = entry.get("query_xy")
+    if xy is None:
+        query_xy = (float(gt.tracks[k, qf, 0]), float(gt.tracks[k, qf, 1]))
+    elif (
+        isinstance(xy, list)
+        and len(xy) == 2
+        and all(isinstance(v, int | float) and not isinstance(v, bool) for v in xy)
+        and all(math.isfinite(v) for v in xy)
+    ):
+        query_xy = (float(xy[0]), float(xy[1]))
+    else:
+        raise _bad(video, f"{where} query_xy must be [x, y] finite numbers, got {xy!r}")
+    phase = entry.get("phase", DEFAULT_PHASE)
+    if not _is_int(phase) or not 1 <= phase <= 3:
+        raise _bad(video, f"{where} phase must be 1, 2 or 3, got {phase!r}")
+    annotators = entry.get("annotators", [])
+    if not isinstance(annotators, list) or not all(isinstance(a, str) for a in annotators):
+        raise _bad(video, f"{where} annotators must be a list of names")
+    machine = entry.get("machine_frames")
+    t = gt.num_frames
+    if machine is not None and (
+        not isinstance(machine, list) or not all(_is_int(f) and 0 <= f < t for f in machine)
+    ):
+        raise _bad(video, f"{where} machine_frames must be frame indices in [0, {t})")
+    ids = {key: str(entry[key]) for key in ("track_id", "revision_id") if entry.get(key)}
+    label = int(gt.object_ids[k])
+    return ImportTrack(
+        kind=kind,
+        object_label=None if label < 0 else label,
+        query_frame=qf,
+        query_xy=query_xy,
+        phase=int(phase),
+        annotators=tuple(annotators),
+        machine_frames=tuple(machine) if machine is not None else None,
+        source_ids=ids,
+    )
+
+
+def _origins(root: Path, video: str) -> list[str]:
+    """The file kind of each concatenated row (the loader does not return it)."""
+    out: list[str] = []
+    for kind in KINDS:
+        path = root / "annotations" / video / f"{video}_{kind}.npy"
+        if path.is_file():
+            out += [kind] * int(np.load(path, mmap_mode="r", allow_pickle=False).shape[0])
+    return out
+
+
+def _tracks(root: Path, video: str, gt: GroundTruthVideo) -> list[ImportTrack]:
+    origins = _origins(root, video)
+    if not gt.has_sidecar:
+        return [
+            ImportTrack(
+                kind=origins[k],
+                object_label=None,
+                query_frame=int(qf),
+                query_xy=(float(gt.tracks[k, qf, 0]), float(gt.tracks[k, qf, 1])),
+                phase=DEFAULT_PHASE,
+            )
+            for k, qf in enumerate(gt.query_frames)
+        ]
+    doc = _read_json(root / "annotations" / video / f"{video}_tracks.json", video)
+    return [_sidecar_track(e, k, gt, origins[k], video) for k, e in enumerate(doc["tracks"])]
+
+
+def _fps(root: Path, video: str, num_frames: int) -> float | None:
+    path = root / "metadata" / f"{video}.json"
+    if not path.is_file():
+        return None
+    meta = _read_json(path, video)
+    if "num_frames" in meta and meta["num_frames"] != num_frames:
+        raise _bad(video, f"metadata says {meta['num_frames']} frames, the .npy files {num_frames}")
+    fps = meta.get("fps")
+    if fps is None:
+        return None
+    if not isinstance(fps, int | float) or isinstance(fps, bool) or not 0 < fps <= 1000:
+        raise _bad(video, f"metadata fps must be a number in (0, 1000], got {fps!r}")
+    return float(fps)
+
+
+def read_tree(root: Path) -> list[VideoSource]:
+    """Validate the whole tree without writing anything; raises InvalidInput naming the problem."""
+    if not root.is_dir():
+        raise InvalidInput(f"{root} is not a folder", code="invalid_itto")
+    try:
+        names = list_itto_videos(root)
+    except IttoFormatError as exc:
+        raise InvalidInput(str(exc), code="invalid_itto") from exc
+    if not names:
+        raise InvalidInput(f"{root}/annotations holds no video folders", code="invalid_itto")
+    sources = []
+    for name in names:
+        frames_dir = root / "frames" / name
+        if not frames_dir.is_dir():
+            raise _bad(name, f"no frames folder frames/{name}/")
+        try:
+            gt = load_itto_video(root, name)
+        except IttoFormatError as exc:
+            raise InvalidInput(str(exc), code="invalid_itto") from exc
+        count = sum(1 for p in frames_dir.iterdir() if FRAME_NAME_RE.match(p.name))
+        if count != gt.num_frames:
+            raise _bad(name, f"the .npy files have {gt.num_frames} frames, frames/{name}/ {count}")
+        masks_dir = root / "masks" / name
+        has_masks = bool(sorted_frame_files(masks_dir, (".png",)))
+        fps = _fps(root, name, gt.num_frames)
+        tracks = _tracks(root, name, gt)
+        sources.append(
+            VideoSource(name, frames_dir, masks_dir if has_masks else None, fps, gt, tracks)
+        )
+    return sources
+
+
+def _objects(session: Session, video: Video, labels: set[int]) -> dict[int, VideoObject]:
+    """Objects by label; labels the masks do not have (or no masks) get a row of their own."""
+    objects = query_repository.objects_by_label(session, video.id)
+    for label in sorted(labels - objects.keys()):
+        obj = VideoObject(video_id=video.id, label=label, name=f"object {label}")
+        session.add(obj)
+        objects[label] = obj
+    session.flush()
+    return objects
+
+
+def _store_tracks(session: Session, video: Video, source: VideoSource) -> None:
+    labels = {t.object_label for t in source.tracks if t.object_label is not None}
+    objects = _objects(session, video, labels)
+    boxes = repository.object_boxes(session, [o.id for o in objects.values()])
+    queries = []
+    for row in source.tracks:
+        obj = objects.get(row.object_label) if row.object_label is not None else None
+        queries.append(
+            Query(
+                video_id=video.id,
+                object_id=obj.id if obj else None,
+                kind=row.kind,
+                frame=row.query_frame,
+                x=row.query_xy[0],
+                y=row.query_xy[1],
+                bbox=boxes.get((obj.id, row.query_frame)) if obj else None,
+                origin="imported",
+            )
+        )
+    session.add_all(queries)
+    session.flush()
+    tracks = [Track(query_id=q.id, video_id=video.id) for q in queries]
+    session.add_all(tracks)
+    session.flush()
+    gt = source.gt
+    revisions = []
+    for k, (track, row) in enumerate(zip(tracks, source.tracks, strict=True)):
+        meta: dict[str, Any] = {
+            "source": "import-itto",
+            "imported_from": {"video": source.name, **row.source_ids},
+            "annotators": list(row.annotators),
+        }
+        if row.machine_frames is not None:
+            meta["machine_frames"] = list(row.machine_frames)
+        revisions.append(
+            TrackRevision(
+                track_id=track.id,
+                phase=row.phase,
+                num_frames=gt.num_frames,
+                points=encode_points(gt.tracks[k], gt.visible[k]),
+                meta=meta,
+            )
+        )
+    session.add_all(revisions)
+    session.flush()
+    for track, revision in zip(tracks, revisions, strict=True):
+        track.head_revision_id = revision.id
+    session.flush()
+
+
+def _step(progress: ImportProgress | None, what: str) -> Callable[[int, int | None], None] | None:
+    if progress is None:
+        return None
+    report = progress
+    return lambda done, total: report(what, done, total)
+
+
+def import_itto(
+    session: Session,
+    store: MediaStore,
+    root: Path,
+    options: media_service.IngestOptions,
+    *,
+    dataset_name: str | None = None,
+    progress: ImportProgress | None = None,
+) -> ImportResult:
+    sources = read_tree(root)
+    dataset = media_service.create_dataset(session, dataset_name or root.resolve().name)
+    result = ImportResult(dataset)
+    for source in sources:
+        ingested = media_service.ingest(
+            session,
+            store,
+            dataset,
+            source.frames_dir,
+            options,
+            name=source.name,
+            fps=source.fps,
+            progress=_step(progress, f"frames {source.name}"),
+        )
+        video, gt = ingested.video, source.gt
+        result.warnings += [f"{source.name}: {w}" for w in ingested.warnings]
+        if (video.width, video.height) != (gt.width, gt.height):
+            raise _bad(
+                source.name,
+                f"the annotations are for {gt.width}×{gt.height}, the frames are "
+                f"{video.width}×{video.height}",
+            )
+        if source.masks_dir is not None:
+            mask_import.import_mask_dir(
+                session,
+                store,
+                video,
+                source.masks_dir,
+                progress=_step(progress, f"masks {source.name}"),
+            )
+        _store_tracks(session, video, source)
+        result.videos.append((video, len(source.tracks)))
+    log.info(
+        "export.itto.imported dataset_id=%s videos=%s tracks=%s",
+        dataset.id,
+        len(result.videos),
+        sum(n for _, n in result.videos),
+    )
+    return result

@@ -1,0 +1,169 @@
+"""The files of an ITTO-layout export (FORMATS.md "ITTO layout"), as a stream of entries.
+
+Entries come one video at a time so that a directory writer and a streamed zip both hold one
+frame (and one video's arrays) in memory, never the whole dataset.
+
+Per video: ``frames/<v>/<t>.jpg`` (the stored JPEGs, byte for byte), ``metadata/<v>.json``,
+``annotations/<v>/<v>_{gradient,random,background}.npy`` (gradient and random always, possibly
+with N = 0, because loaders open both; background only when there are background tracks), the
+``<v>_tracks.json`` sidecar, and ``masks/<v>/<t>.png`` when masks were imported. Last comes
+``export.json``, a manifest Tracklabel adds at the root (revision policy, skipped tracks); the
+public loaders only look inside the folders, so it breaks nothing.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import hashlib
+import io
+import json
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tracklabel.errors import NotFound
+from tracklabel.evaluation.itto import KINDS
+from tracklabel.export.arrays import itto_array
+from tracklabel.export.plan import ExportPlan, VideoArrays, VideoPlan
+from tracklabel.media.storage import MediaStore
+
+Advance = Callable[[int], None]
+
+COLUMN3 = "1.0 at the track's query frame, 0.0 elsewhere"
+OCCLUDED_XY = "occluded frames carry the last visible position, or the query point before any"
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One file of an export: its path under the root (POSIX) and its content in chunks."""
+
+    name: str
+    chunks: Iterable[bytes]
+    compress: bool = True
+
+
+def _json_bytes(doc: Any) -> bytes:
+    return (json.dumps(doc, indent=2, allow_nan=False, ensure_ascii=False) + "\n").encode()
+
+
+def _npy_bytes(array: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, np.ascontiguousarray(array), allow_pickle=False)
+    return buf.getvalue()
+
+
+def _read(path: Path, what: str) -> bytes:
+    try:
+        return path.read_bytes()
+    except OSError as exc:
+        raise NotFound(f"{what} is missing from the media directory ({exc.strerror})") from exc
+
+
+def sidecar(video: VideoPlan) -> dict[str, Any]:
+    rows = {kind: 0 for kind in KINDS}
+    tracks = []
+    for track in video.tracks:
+        entry: dict[str, Any] = {
+            "kind": track.kind,
+            "row": rows[track.file_kind],
+            "track_id": str(track.track_id),
+            "object_id": track.object_label,
+            "query_frame": track.query_frame,
+            "query_xy": [track.query_xy[0], track.query_xy[1]],
+            "revision_id": str(track.revision_id),
+            "phase": track.phase,
+            "annotators": list(track.annotators),
+        }
+        if track.machine_frames is not None:
+            # Frames an assist proposed and nobody confirmed; every other frame is confirmed.
+            entry["machine_frames"] = list(track.machine_frames)
+        rows[track.file_kind] += 1
+        tracks.append(entry)
+    v = video.video
+    return {
+        "video": v.name,
+        "width": v.width,
+        "height": v.height,
+        "num_frames": v.num_frames,
+        "tracks": tracks,
+    }
+
+
+def annotation_arrays(video: VideoPlan, arrays: VideoArrays) -> dict[str, np.ndarray]:
+    """kind → float32 [N_kind, T, 4]; background only if it has rows."""
+    data = itto_array(arrays.xy, arrays.visible, [tr.query_frame for tr in video.tracks])
+    kinds = np.array([tr.file_kind for tr in video.tracks], dtype=object)
+    out = {}
+    for kind in KINDS:
+        rows = data[kinds == kind]
+        if kind != "background" or len(rows):
+            out[kind] = rows
+    return out
+
+
+def _video_entries(
+    store: MediaStore, video: VideoPlan, arrays: VideoArrays, advance: Advance | None
+) -> Iterator[Entry]:
+    v = video.video
+    digest = hashlib.sha256()
+    for t in range(v.num_frames):
+        data = _read(store.frame_path(v.storage_key, t), f"frame {t} of {v.name}")
+        digest.update(data)
+        yield Entry(f"frames/{v.name}/{t}.jpg", [data], compress=False)
+        if advance is not None:
+            advance(1)
+    metadata = {
+        "fps": v.fps,
+        "width": v.width,
+        "height": v.height,
+        "num_frames": v.num_frames,
+        "source": v.source_name,
+        # Of the exported JPEG files, concatenated in frame order: verifiable after unpacking.
+        "frames_sha256": digest.hexdigest(),
+    }
+    yield Entry(f"metadata/{v.name}.json", [_json_bytes(metadata)])
+    folder = f"annotations/{v.name}"
+    for kind, array in annotation_arrays(video, arrays).items():
+        yield Entry(f"{folder}/{v.name}_{kind}.npy", [_npy_bytes(array)])
+    yield Entry(f"{folder}/{v.name}_tracks.json", [_json_bytes(sidecar(video))])
+    if v.has_masks:
+        for t in range(v.num_frames):
+            data = _read(store.mask_path(v.storage_key, t), f"mask {t} of {v.name}")
+            yield Entry(f"masks/{v.name}/{t}.png", [data], compress=False)
+
+
+def manifest(plan: ExportPlan, fmt: str) -> dict[str, Any]:
+    return {
+        "format": fmt,
+        "dataset": plan.dataset_name,
+        "revision_policy": plan.policy.value,
+        "exported_at": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
+        "videos": [
+            {"name": v.video.name, "num_frames": v.video.num_frames, "tracks": len(v.tracks)}
+            for v in plan.videos
+        ],
+        "tracks": plan.num_tracks,
+        "skipped_tracks": [
+            {"video": s.video, "track_id": str(s.track_id), "reason": s.reason}
+            for s in plan.skipped
+        ],
+        "notes": {"column_3": COLUMN3, "occluded_xy": OCCLUDED_XY},
+    }
+
+
+def itto_entries(
+    plan: ExportPlan,
+    arrays: Iterable[tuple[VideoPlan, VideoArrays]],
+    store: MediaStore,
+    advance: Advance | None = None,
+) -> Iterator[Entry]:
+    for video, video_arrays in arrays:
+        yield from _video_entries(store, video, video_arrays, advance)
+    yield manifest_entry(plan, "itto")
+
+
+def manifest_entry(plan: ExportPlan, fmt: str) -> Entry:
+    return Entry("export.json", [_json_bytes(manifest(plan, fmt))])
