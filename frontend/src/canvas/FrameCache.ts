@@ -1,0 +1,235 @@
+/**
+ * Decoded frames around the cursor, keyed by the ingest frame index (never by a media time).
+ *
+ * - Frames within `radius` of the cursor are kept and prefetched, nearest first, alternating
+ *   forward and backward (forward first: stepping forward is the common case).
+ * - Up to `spare` frames outside the window stay cached in LRU order, so jumping back and forth
+ *   between two places stays instant. Evicted bitmaps are closed to release their memory.
+ * - Loads outside the window are aborted when the cursor moves, so a fast scrub never queues
+ *   up stale downloads; at most `maxConcurrent` loads run at once.
+ */
+
+export type FrameLoader<B> = (index: number, signal: AbortSignal) => Promise<B>;
+
+export interface FrameCacheOptions<B> {
+  numFrames: number;
+  load: FrameLoader<B>;
+  /** Frames kept and prefetched on each side of the cursor. */
+  radius?: number;
+  /** Extra frames outside the window kept in LRU order. */
+  spare?: number;
+  maxConcurrent?: number;
+  /** Called when a bitmap is evicted; defaults to bitmap.close() when it exists. */
+  release?: (bitmap: B) => void;
+}
+
+interface InFlight<B> {
+  controller: AbortController;
+  promise: Promise<B>;
+}
+
+export const DEFAULT_PREFETCH_RADIUS = 8;
+
+export function isAbortError(err: unknown): boolean {
+  return (
+    (err instanceof DOMException && err.name === "AbortError") ||
+    (err instanceof Error && err.name === "AbortError")
+  );
+}
+
+function abortError(): Error {
+  const err = new Error("Frame load aborted");
+  err.name = "AbortError";
+  return err;
+}
+
+function defaultRelease(bitmap: unknown): void {
+  if (typeof bitmap === "object" && bitmap !== null && "close" in bitmap) {
+    const close = bitmap.close;
+    if (typeof close === "function") (close as () => void).call(bitmap);
+  }
+}
+
+/** Indices to prefetch around `cursor`, nearest first, forward before backward. */
+export function prefetchOrder(cursor: number, radius: number, numFrames: number): number[] {
+  const order: number[] = [];
+  if (cursor >= 0 && cursor < numFrames) order.push(cursor);
+  for (let d = 1; d <= radius; d++) {
+    if (cursor + d < numFrames) order.push(cursor + d);
+    if (cursor - d >= 0) order.push(cursor - d);
+  }
+  return order;
+}
+
+export class FrameCache<B = ImageBitmap> {
+  readonly numFrames: number;
+  readonly radius: number;
+  readonly spare: number;
+  private readonly maxConcurrent: number;
+  private readonly loader: FrameLoader<B>;
+  private readonly release: (bitmap: B) => void;
+
+  /** Map iteration order is the LRU order (oldest first). */
+  private readonly frames = new Map<number, B>();
+  private readonly inFlight = new Map<number, InFlight<B>>();
+  /** Frames whose last load failed: prefetching skips them, an explicit fetch retries. */
+  private readonly failed = new Set<number>();
+  private cursor = 0;
+  private pinned: number | null = null;
+  private disposed = false;
+
+  constructor(options: FrameCacheOptions<B>) {
+    this.numFrames = options.numFrames;
+    this.loader = options.load;
+    this.radius = Math.max(0, options.radius ?? DEFAULT_PREFETCH_RADIUS);
+    this.spare = Math.max(0, options.spare ?? this.radius);
+    this.maxConcurrent = Math.max(1, options.maxConcurrent ?? 4);
+    this.release = options.release ?? defaultRelease;
+  }
+
+  /** The decoded frame if it is cached (marks it recently used). */
+  get(index: number): B | undefined {
+    const bitmap = this.frames.get(index);
+    if (bitmap !== undefined) {
+      this.frames.delete(index);
+      this.frames.set(index, bitmap);
+    }
+    return bitmap;
+  }
+
+  has(index: number): boolean {
+    return this.frames.has(index);
+  }
+
+  isLoading(index: number): boolean {
+    return this.inFlight.has(index);
+  }
+
+  get cachedIndices(): number[] {
+    return [...this.frames.keys()].sort((a, b) => a - b);
+  }
+
+  get loadingIndices(): number[] {
+    return [...this.inFlight.keys()].sort((a, b) => a - b);
+  }
+
+  /**
+   * Move the cursor: abort loads that fell out of the window, evict, and start prefetching.
+   * Returns the frame at the cursor, loading it first if needed.
+   */
+  setCursor(index: number): Promise<B> {
+    this.assertAlive();
+    this.cursor = Math.min(Math.max(Math.trunc(index), 0), Math.max(0, this.numFrames - 1));
+    for (const [i, job] of this.inFlight) {
+      if (!this.inWindow(i)) {
+        job.controller.abort();
+        this.inFlight.delete(i);
+      }
+    }
+    const wanted = this.fetch(this.cursor);
+    this.pump();
+    this.evict();
+    return wanted;
+  }
+
+  /** Load one frame (shared with a load already running for it); retries a failed frame. */
+  fetch(index: number): Promise<B> {
+    this.assertAlive();
+    const cached = this.get(index);
+    if (cached !== undefined) return Promise.resolve(cached);
+    const running = this.inFlight.get(index);
+    if (running) return running.promise;
+    this.failed.delete(index);
+    return this.start(index);
+  }
+
+  /**
+   * Keep frame `index` even outside the window (the frame on screen must stay drawable while
+   * the cursor waits for a far-away frame); null unpins.
+   */
+  pin(index: number | null): void {
+    this.pinned = index;
+    this.evict();
+  }
+
+  dispose(): void {
+    if (this.disposed) return;
+    this.disposed = true;
+    for (const job of this.inFlight.values()) job.controller.abort();
+    this.inFlight.clear();
+    for (const bitmap of this.frames.values()) this.release(bitmap);
+    this.frames.clear();
+  }
+
+  private inWindow(index: number): boolean {
+    return Math.abs(index - this.cursor) <= this.radius;
+  }
+
+  private start(index: number): Promise<B> {
+    const controller = new AbortController();
+    const promise = this.loader(index, controller.signal).then(
+      (bitmap) => {
+        const current = this.inFlight.get(index);
+        if (current?.controller === controller) this.inFlight.delete(index);
+        if (controller.signal.aborted || this.disposed) {
+          this.release(bitmap);
+          throw abortError();
+        }
+        this.frames.set(index, bitmap);
+        this.evict();
+        this.pump();
+        return bitmap;
+      },
+      (err: unknown) => {
+        const current = this.inFlight.get(index);
+        if (current?.controller === controller) this.inFlight.delete(index);
+        if (controller.signal.aborted) throw abortError();
+        // Remembered so that pump() does not hammer a frame that keeps failing.
+        this.failed.add(index);
+        if (!this.disposed) this.pump();
+        throw err;
+      },
+    );
+    // Prefetches nobody awaits must not surface as unhandled rejections.
+    promise.catch(() => undefined);
+    this.inFlight.set(index, { controller, promise });
+    return promise;
+  }
+
+  /** Start prefetches, nearest first, while there is a free slot. */
+  private pump(): void {
+    if (this.disposed) return;
+    for (const i of prefetchOrder(this.cursor, this.radius, this.numFrames)) {
+      if (this.inFlight.size >= this.maxConcurrent) return;
+      if (!this.frames.has(i) && !this.inFlight.has(i) && !this.failed.has(i)) void this.start(i);
+    }
+  }
+
+  private evict(): void {
+    const outside: number[] = [];
+    for (const i of this.frames.keys()) {
+      if (!this.inWindow(i) && i !== this.pinned) outside.push(i);
+    }
+    // `outside` is in LRU order (oldest first); keep the `spare` most recent.
+    for (const i of outside.slice(0, Math.max(0, outside.length - this.spare))) {
+      const bitmap = this.frames.get(i);
+      this.frames.delete(i);
+      if (bitmap !== undefined) this.release(bitmap);
+    }
+  }
+
+  private assertAlive(): void {
+    if (this.disposed) throw new Error("FrameCache used after dispose()");
+  }
+}
+
+/** fetch → blob → createImageBitmap, for frames served as images. */
+export function imageBitmapLoader(urlFor: (index: number) => string): FrameLoader<ImageBitmap> {
+  return async (index, signal) => {
+    const response = await fetch(urlFor(index), { signal, credentials: "same-origin" });
+    if (!response.ok) throw new Error(`Frame ${index}: HTTP ${response.status}`);
+    const blob = await response.blob();
+    // Decoding cannot be cancelled; FrameCache closes the bitmap if it arrives stale.
+    return createImageBitmap(blob);
+  };
+}

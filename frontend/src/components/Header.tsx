@@ -1,0 +1,35 @@
+import { Link } from "react-router";
+import { useLogout } from "../api/queries";
+import type { User } from "../api/types";
+
+const ROLE_LABEL: Record<User["role"], string> = {
+  admin: "Admin",
+  refiner: "Refiner",
+  worker: "Worker",
+};
+
+export function Header({ user }: { user: User | null }) {
+  const logout = useLogout();
+  return (
+    <header className="app-header">
+      <Link to="/" className="brand" aria-label="Tracklabel home">
+        <img src="/favicon.svg" alt="" width={24} height={24} />
+        <span>Tracklabel</span>
+      </Link>
+      {user && (
+        <div className="header-user">
+          <span className="user-name">{user.display_name || user.username}</span>
+          <span className={`role-badge role-${user.role}`}>{ROLE_LABEL[user.role]}</span>
+          <button
+            type="button"
+            className="button button-quiet"
+            disabled={logout.isPending}
+            onClick={() => logout.mutate()}
+          >
+            Log out
+          </button>
+        </div>
+      )}
+    </header>
+  );
+}

@@ -1,0 +1,59 @@
+import { useEffect, useRef } from "react";
+import { formatKey, groupedShortcuts, type Keymap } from "../keymap";
+
+/** Keyboard shortcut reference, rendered from the same keymap the binder uses. */
+export function HelpOverlay({
+  onClose,
+  namespaces,
+  map,
+}: {
+  onClose: () => void;
+  /** Which keymap namespaces to list (all when omitted). */
+  namespaces?: readonly string[];
+  map?: Keymap;
+}) {
+  const closeRef = useRef<HTMLButtonElement>(null);
+  useEffect(() => {
+    closeRef.current?.focus();
+  }, []);
+  const groups = groupedShortcuts(map).filter((g) => !namespaces || namespaces.includes(g.namespace));
+  return (
+    <div
+      className="overlay-backdrop"
+      onClick={(e) => {
+        if (e.target === e.currentTarget) onClose();
+      }}
+    >
+      <div role="dialog" aria-modal="true" aria-labelledby="help-title" className="overlay">
+        <div className="overlay-head">
+          <h2 id="help-title">Keyboard shortcuts</h2>
+          <button ref={closeRef} type="button" className="button button-quiet" onClick={onClose}>
+            Close
+          </button>
+        </div>
+        {groups.map((g) => (
+          <section key={g.namespace} aria-label={g.title}>
+            <h3>{g.title}</h3>
+            <table className="shortcut-table">
+              <tbody>
+                {g.items.map(({ id, shortcut }) => (
+                  <tr key={id}>
+                    <td className="shortcut-keys">
+                      {shortcut.keys.map((k, i) => (
+                        <span key={k}>
+                          {i > 0 && <span className="shortcut-or"> or </span>}
+                          <kbd>{formatKey(k)}</kbd>
+                        </span>
+                      ))}
+                    </td>
+                    <td>{shortcut.description}</td>
+                  </tr>
+                ))}
+              </tbody>
+            </table>
+          </section>
+        ))}
+      </div>
+    </div>
+  );
+}

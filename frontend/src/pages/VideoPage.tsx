@@ -1,0 +1,92 @@
+import { useCallback, useState } from "react";
+import { Link, useParams, useSearchParams } from "react-router";
+import { useVideo } from "../api/queries";
+import type { Video } from "../api/types";
+import { clampFrameIndex } from "../canvas/geometry";
+import { ErrorNotice } from "../components/ErrorNotice";
+import { FrameCanvas } from "../components/FrameCanvas";
+import { HelpOverlay } from "../components/HelpOverlay";
+import { Spinner } from "../components/Spinner";
+import { frameCounter, videoSummary } from "../format";
+import { useKeymap } from "../hooks/useKeymap";
+import { FrameControls } from "./video/FrameControls";
+
+export function VideoPage() {
+  const { videoId = "" } = useParams();
+  const video = useVideo(videoId);
+  if (video.isPending) return <Spinner label="Loading video" />;
+  if (video.isError) return <ErrorNotice error={video.error} />;
+  return <VideoViewer key={String(video.data.id)} video={video.data} />;
+}
+
+function VideoViewer({ video }: { video: Video }) {
+  const [params] = useSearchParams();
+  const last = Math.max(0, video.num_frames - 1);
+  // `?t=` opens the video at a given frame index; the index is the only frame key.
+  const [frame, setFrame] = useState(() => clampFrameIndex(Number(params.get("t") ?? 0), video.num_frames));
+  const [drawn, setDrawn] = useState<number | null>(null);
+  const [loading, setLoading] = useState(false);
+  const [loadError, setLoadError] = useState<string | null>(null);
+  const [help, setHelp] = useState(false);
+
+  const go = useCallback((t: number) => setFrame(clampFrameIndex(t, video.num_frames)), [video.num_frames]);
+  const step = useCallback((d: number) => setFrame((f) => clampFrameIndex(f + d, video.num_frames)), [video.num_frames]);
+
+  useKeymap(
+    help
+      ? { "app:help": () => setHelp(false), "app:close": () => setHelp(false) }
+      : {
+          "video:next-frame": () => step(1),
+          "video:prev-frame": () => step(-1),
+          "video:forward-5": () => step(5),
+          "video:back-5": () => step(-5),
+          "video:first-frame": () => go(0),
+          "video:last-frame": () => go(last),
+          "app:help": () => setHelp(true),
+        },
+  );
+
+  const onDrawn = useCallback((t: number) => {
+    setDrawn(t);
+    setLoadError(null);
+  }, []);
+  const onError = useCallback((t: number) => setLoadError(`Frame ${t} could not be loaded.`), []);
+
+  return (
+    <div className="video-page">
+      <div className="video-head">
+        <div>
+          <nav className="breadcrumb" aria-label="Breadcrumb">
+            <Link to="/">Datasets</Link> <span aria-hidden="true">/</span>
+          </nav>
+          <h1>{video.name}</h1>
+          <p className="muted small">{videoSummary(video)}</p>
+        </div>
+        <button type="button" className="button button-quiet" onClick={() => setHelp(true)} title="Keyboard shortcuts (?)">
+          Shortcuts <kbd>?</kbd>
+        </button>
+      </div>
+
+      <div className="stage" aria-busy={loading}>
+        <FrameCanvas video={video} frame={frame} onDrawn={onDrawn} onLoadingChange={setLoading} onError={onError} />
+        {loading && <div className="stage-badge">Loading frame {frame}…</div>}
+        {loadError && (
+          <div className="stage-badge stage-badge-error" role="alert">
+            {loadError}
+          </div>
+        )}
+      </div>
+
+      <FrameControls
+        frame={frame}
+        numFrames={video.num_frames}
+        counter={frameCounter(frame, video.num_frames)}
+        drawn={drawn}
+        onGo={go}
+        onStep={step}
+      />
+
+      {help && <HelpOverlay onClose={() => setHelp(false)} namespaces={["video", "app"]} />}
+    </div>
+  );
+}

@@ -1,0 +1,44 @@
+import { useEffect, useRef } from "react";
+import { useParams } from "react-router";
+import { useWorkerLink } from "../api/queries";
+import { ErrorNotice } from "../components/ErrorNotice";
+import { Header } from "../components/Header";
+import { Spinner } from "../components/Spinner";
+
+/** Crowd workers arrive through a per-worker signed link; the token is exchanged for a session. */
+export function WorkerEntryPage() {
+  const { token = "" } = useParams();
+  const link = useWorkerLink();
+  const sent = useRef<string | null>(null);
+  const { mutate } = link;
+
+  useEffect(() => {
+    // Exactly one exchange per token, also under StrictMode's double effects.
+    if (sent.current === token) return;
+    sent.current = token;
+    mutate(token);
+  }, [token, mutate]);
+
+  const user = link.data?.user ?? null;
+  return (
+    <div className="app">
+      <Header user={user} />
+      <main className="page">
+        {link.isError ? (
+          <div className="empty-state">
+            <h1>This link does not work</h1>
+            <ErrorNotice error={link.error} />
+            <p className="muted">Please check that you copied the whole link, or ask for a new one.</p>
+          </div>
+        ) : user ? (
+          <div className="empty-state">
+            <h1>Welcome, {user.display_name || user.username}</h1>
+            <p className="muted">Your labelling tasks will appear here.</p>
+          </div>
+        ) : (
+          <Spinner label="Signing you in" />
+        )}
+      </main>
+    </div>
+  );
+}
