@@ -9,7 +9,8 @@ import { defineConfig, devices } from "@playwright/test";
 const port = Number(process.env.TRACKLABEL_E2E_PORT ?? 8765);
 const baseURL = process.env.E2E_BASE_URL ?? `http://127.0.0.1:${port}`;
 const here = path.dirname(fileURLToPath(import.meta.url));
-export const STORAGE_STATE = path.join(here, ".auth", "admin.json");
+// Per port: several suites (or people) may run at once against different servers.
+export const STORAGE_STATE = path.join(here, ".auth", `admin-${port}.json`);
 
 const chromium = {
   ...devices["Desktop Chrome"],

@@ -308,3 +308,30 @@ def test_progress_and_payment_csv(
     lines = r.text.strip().splitlines()
     assert lines[0].startswith("worker_id,display_name,platform,external_id")
     assert ",mturk,W7,1," in lines[1]
+
+
+def test_admin_reads_answers_and_revisions(
+    admin_client: TestClient, video_with_tracks: tuple[int, list[int]]
+) -> None:
+    vid, tracks = video_with_tracks
+    camp = make_campaign(admin_client, vid)
+    w = worker(admin_client.app, camp["link"], "W1")
+    a = next_(w).json()
+    label_all(w, a)
+    w.post(f"/api/phase1/assignments/{a['id']}/submit")
+    answers = admin_client.get(
+        f"/api/campaigns/{camp['id']}/answers", params={"track_id": tracks[0]}
+    ).json()
+    assert [x["frame"] for x in answers] == a["frames"]
+    assert all(x["track_id"] == tracks[0] for x in answers)
+    assert answers[1]["x"] == 22.0 and answers[0]["visible"] is True
+    listed = admin_client.get(f"/api/videos/{vid}/tracks").json()
+    assert [t["id"] for t in listed] == tracks
+    assert listed[0]["head_revision_id"] is not None
+    (rev,) = admin_client.get(f"/api/tracks/{tracks[0]}/revisions").json()
+    assert rev["phase"] == 1 and len(rev["points"]) == T
+    assert rev["points"][0] == [50.5, 60.5, True]
+    assert rev["points"][2] == [22.0, 32.0, True] and rev["points"][3][2] is False
+    # workers see neither
+    assert w.get(f"/api/tracks/{tracks[0]}/revisions").status_code == 403
+    assert w.get(f"/api/campaigns/{camp['id']}/answers").status_code == 403

@@ -18,6 +18,7 @@ from tracklabel.api import (
     health,
     phase1,
     queries,
+    tracks,
     videos,
     workers,
 )
@@ -69,6 +70,7 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
         queries.router,
         campaigns.router,
         phase1.router,
+        tracks.router,
         exports.router,
     ):
         app.include_router(router)

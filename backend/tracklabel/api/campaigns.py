@@ -196,3 +196,41 @@ def create_campaign_worker(
         display_name=worker.display_name,
         link=f"{request.base_url}w/{token}?campaign={ctoken}",
     )
+
+
+class AnswerRow(BaseModel):
+    id: int
+    assignment_id: int
+    task_id: int
+    track_id: int
+    worker_id: int
+    frame: int
+    visible: bool
+    x: float | None
+    y: float | None
+    duration_ms: int | None
+    created_at: dt.datetime
+
+
+@router.get("/{campaign_id}/answers")
+def campaign_answers(
+    campaign_id: int, _admin: AdminUser, session: SessionDep, track_id: int | None = None
+) -> list[AnswerRow]:
+    """Every saved answer (all saves, oldest first; the newest per frame counts)."""
+    service.get_campaign(session, campaign_id)
+    return [
+        AnswerRow(
+            id=a.id,
+            assignment_id=a.lease_id,
+            task_id=a.task_id,
+            track_id=tid,
+            worker_id=a.user_id,
+            frame=a.frame,
+            visible=a.visible,
+            x=a.x,
+            y=a.y,
+            duration_ms=a.duration_ms,
+            created_at=a.created_at,
+        )
+        for a, tid in repository.campaign_answers_with_tracks(session, campaign_id, track_id)
+    ]

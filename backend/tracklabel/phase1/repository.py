@@ -268,3 +268,17 @@ def phase1_revision(session: Session, track_id: int) -> TrackRevision | None:
         .order_by(TrackRevision.id.desc())
         .limit(1)
     )
+
+
+def campaign_answers_with_tracks(
+    session: Session, campaign_id: int, track_id: int | None = None
+) -> list[tuple[Phase1Answer, int]]:
+    stmt = (
+        select(Phase1Answer, Task.track_id)
+        .join(Task, Task.id == Phase1Answer.task_id)
+        .where(Task.campaign_id == campaign_id)
+        .order_by(Phase1Answer.id)
+    )
+    if track_id is not None:
+        stmt = stmt.where(Task.track_id == track_id)
+    return [(a, int(t)) for a, t in session.execute(stmt)]
