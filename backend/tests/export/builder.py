@@ -12,13 +12,13 @@ import numpy as np
 from tracklabel.auth import service as auth_service
 from tracklabel.auth.models import Role
 from tracklabel.db import Database
-from tracklabel.export.arrays import encode_points
 from tracklabel.media import service as media_service
 from tracklabel.media.storage import MediaStore
 from tracklabel.queries import mask_import
 from tracklabel.queries import repository as query_repository
 from tracklabel.synth import SynthVideo, generate, write_synthetic
 from tracklabel.tracks.models import Query, Track, TrackRevision
+from tracklabel.tracks.points import encode_points
 
 W, H, T = 128, 96, 10
 OPTIONS = media_service.IngestOptions(95, 10**9)

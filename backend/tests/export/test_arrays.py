@@ -7,11 +7,10 @@ import pytest
 
 from tracklabel.export.arrays import (
     carry_occluded,
-    decode_points,
-    encode_points,
     itto_array,
     tapvid_points,
 )
+from tracklabel.tracks.points import decode_points, encode_points
 
 NAN = float("nan")
 

@@ -6,7 +6,7 @@ from starlette.concurrency import run_in_threadpool
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import DatasetIn, DatasetOut, IngestOut, VideoOut
-from tracklabel.api.uploads import receive_upload
+from tracklabel.api.uploads import multipart_body, receive_upload
 from tracklabel.media import repository, service
 
 router = APIRouter(prefix="/api/datasets", tags=["datasets"], route_class=TransactionalRoute)
@@ -42,24 +42,7 @@ def list_videos(dataset_id: int, _user: StaffUser, session: SessionDep) -> list[
 @router.post(
     "/{dataset_id}/videos",
     status_code=status.HTTP_201_CREATED,
-    openapi_extra={
-        "requestBody": {
-            "required": True,
-            "content": {
-                "multipart/form-data": {
-                    "schema": {
-                        "type": "object",
-                        "required": ["file"],
-                        "properties": {
-                            "file": {"type": "string", "format": "binary"},
-                            "name": {"type": "string"},
-                            "fps": {"type": "number"},
-                        },
-                    }
-                }
-            },
-        }
-    },
+    openapi_extra=multipart_body(name="string", fps="number"),
 )
 async def upload_video(
     dataset_id: int,

@@ -6,7 +6,7 @@ from starlette.concurrency import run_in_threadpool
 
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
 from tracklabel.api.routing import TransactionalRoute
-from tracklabel.api.uploads import receive_upload
+from tracklabel.api.uploads import multipart_body, receive_upload
 from tracklabel.errors import InvalidInput
 from tracklabel.media import service as media_service
 from tracklabel.media.models import VideoObject
@@ -129,20 +129,7 @@ def _labels(session: SessionDep, video_id: int) -> dict[int, int]:
 
 @router.post(
     "/api/videos/{video_id}/masks",
-    openapi_extra={
-        "requestBody": {
-            "required": True,
-            "content": {
-                "multipart/form-data": {
-                    "schema": {
-                        "type": "object",
-                        "required": ["file"],
-                        "properties": {"file": {"type": "string", "format": "binary"}},
-                    }
-                }
-            },
-        }
-    },
+    openapi_extra=multipart_body(),
 )
 async def import_masks(
     video_id: int,

@@ -12,7 +12,8 @@ from tracklabel.api.deps import SessionDep, StaffUser
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.errors import NotFound
 from tracklabel.media import service as media_service
-from tracklabel.tracks import points, repository
+from tracklabel.tracks import repository
+from tracklabel.tracks.points import decode_points
 
 router = APIRouter(tags=["tracks"], route_class=TransactionalRoute)
 
@@ -68,7 +69,7 @@ def list_revisions(track_id: int, _user: StaffUser, session: SessionDep) -> list
         raise NotFound(f"track {track_id} does not exist")
     out = []
     for rev, author in repository.revisions(session, track_id):
-        pts = points.decode(rev.points, rev.num_frames)
+        pts = decode_points(rev.points, rev.num_frames)
         out.append(
             RevisionOut(
                 id=rev.id,

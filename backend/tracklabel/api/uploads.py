@@ -109,3 +109,14 @@ def _fps(value: object) -> float | None:
     if not math.isfinite(fps):
         raise InvalidInput("fps must be a finite number")
     return fps
+
+
+def multipart_body(**fields: str) -> dict[str, object]:
+    """OpenAPI for an upload endpoint that reads its form itself: a required ``file`` and
+    optional fields of the given JSON types."""
+    properties: dict[str, object] = {"file": {"type": "string", "format": "binary"}}
+    properties.update({name: {"type": kind} for name, kind in fields.items()})
+    schema = {"type": "object", "required": ["file"], "properties": properties}
+    return {
+        "requestBody": {"required": True, "content": {"multipart/form-data": {"schema": schema}}}
+    }

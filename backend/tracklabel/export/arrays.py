@@ -18,24 +18,6 @@ Float32Array = NDArray[np.float32]
 BoolArray = NDArray[np.bool_]
 
 
-def decode_points(blob: bytes, num_frames: int) -> Float32Array:
-    """A revision's points blob as float32 [T, 3]; raises ValueError if the size is wrong."""
-    expected = num_frames * 3 * 4
-    if len(blob) != expected:
-        raise ValueError(
-            f"{len(blob)} bytes of points, expected {expected} for {num_frames} frames"
-        )
-    return np.frombuffer(blob, dtype="<f4").reshape(num_frames, 3).astype(np.float32)
-
-
-def encode_points(xy: NDArray[np.floating], visible: NDArray[np.bool_]) -> bytes:
-    """float32 [T, 3] little endian, as TrackRevision.points stores them."""
-    out = np.empty((len(visible), 3), dtype="<f4")
-    out[:, :2] = xy
-    out[:, 2] = visible
-    return out.tobytes()
-
-
 def carry_occluded(
     xy: NDArray[np.floating], visible: NDArray[np.bool_], query_xy: NDArray[np.floating]
 ) -> tuple[Float32Array, BoolArray]:

@@ -37,7 +37,6 @@ from tracklabel.evaluation.itto import (
     sorted_frame_files,
 )
 from tracklabel.export import repository
-from tracklabel.export.arrays import encode_points
 from tracklabel.export.plan import file_kind
 from tracklabel.media import service as media_service
 from tracklabel.media.decode import FRAME_NAME_RE
@@ -46,6 +45,7 @@ from tracklabel.media.storage import MediaStore
 from tracklabel.queries import mask_import
 from tracklabel.queries import repository as query_repository
 from tracklabel.tracks.models import Query, Track, TrackRevision
+from tracklabel.tracks.points import encode_points
 
 log = logging.getLogger(__name__)
 

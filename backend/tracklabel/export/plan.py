@@ -17,7 +17,7 @@ from sqlalchemy.orm import Session
 from tracklabel.errors import InvalidInput
 from tracklabel.evaluation.itto import KINDS
 from tracklabel.export import repository
-from tracklabel.export.arrays import BoolArray, Float32Array, carry_occluded, decode_points
+from tracklabel.export.arrays import BoolArray, Float32Array, carry_occluded
 from tracklabel.export.policy import (
     RevisionInfo,
     RevisionPolicy,
@@ -27,6 +27,7 @@ from tracklabel.export.policy import (
     skip_reason,
 )
 from tracklabel.media.models import Dataset, Video
+from tracklabel.tracks.points import decode_points
 
 
 def file_kind(kind: str) -> str:

@@ -80,7 +80,7 @@ def campaign_progress(session: Session, campaign: Campaign) -> CampaignProgress:
     for video_id, done in track_done.values():
         videos[video_id].tracks += 1
         videos[video_id].tracks_done += int(done)
-    for answer in repository.campaign_answers(session, campaign.id):
+    for answer, _track_id in repository.campaign_answers_with_tracks(session, campaign.id):
         worker = workers.get(answer.user_id)
         if worker is None:
             continue

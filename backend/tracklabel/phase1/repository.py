@@ -250,17 +250,6 @@ def campaign_leases(session: Session, campaign_id: int) -> list[tuple[Lease, Use
     return [(lease, user) for lease, user in rows]
 
 
-def campaign_answers(session: Session, campaign_id: int) -> list[Phase1Answer]:
-    return list(
-        session.scalars(
-            select(Phase1Answer)
-            .join(Task, Task.id == Phase1Answer.task_id)
-            .where(Task.campaign_id == campaign_id)
-            .order_by(Phase1Answer.id)
-        )
-    )
-
-
 def phase1_revision(session: Session, track_id: int) -> TrackRevision | None:
     return session.scalar(
         select(TrackRevision)

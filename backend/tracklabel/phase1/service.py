@@ -10,7 +10,6 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-import numpy as np
 from sqlalchemy import text
 from sqlalchemy.exc import IntegrityError, OperationalError
 from sqlalchemy.orm import Session
@@ -26,6 +25,7 @@ from tracklabel.phase1.consolidation import Answer, consolidate
 from tracklabel.phase1.order import phase1_frame_order, segments
 from tracklabel.tasks.models import Campaign, CampaignVideo, Lease, Phase1Answer, Task
 from tracklabel.tracks.models import Query, Track, TrackRevision
+from tracklabel.tracks.points import encode_points
 
 log = logging.getLogger(__name__)
 
@@ -251,18 +251,6 @@ def _extend(lease: Lease, campaign: Campaign, now: dt.datetime) -> None:
 
 
 @dataclass
-class Assignment:
-    lease: Lease
-    task: Task
-    track: Track
-    query: Query
-    video: Video
-    campaign: Campaign
-    answers: dict[int, Phase1Answer]
-    segment_count: int
-
-
-@dataclass
 class _Parts:
     lease: Lease
     task: Task
@@ -270,6 +258,12 @@ class _Parts:
     query: Query
     video: Video
     campaign: Campaign
+
+
+@dataclass
+class Assignment(_Parts):
+    answers: dict[int, Phase1Answer]
+    segment_count: int
 
 
 def _own(session: Session, lease_id: int, user: User) -> _Parts:
@@ -468,9 +462,6 @@ def consolidate_track(
             for frame, a in repository.latest_answers(session, lease.id).items():
                 per_frame.setdefault(frame, []).append(Answer(a.id, a.visible, a.x, a.y))
     result = consolidate(per_frame, video.num_frames, query.frame, (query.x, query.y))
-    points = np.zeros((video.num_frames, 3), np.float32)
-    points[:, :2] = result.positions()
-    points[:, 2] = result.visibility()
     meta = {
         "source": "phase1-consensus",
         "campaign_id": campaign.id,
@@ -486,7 +477,7 @@ def consolidate_track(
         author_id=None,
         parent_id=track.head_revision_id,
         num_frames=video.num_frames,
-        points=points.astype("<f4").tobytes(),
+        points=encode_points(result.positions(), result.visibility()),
         meta=meta,
     )
     session.add(revision)
