@@ -57,6 +57,7 @@ def _empty_all_tables(db: Database) -> None:
 def settings(database_url: str, tmp_path: Path) -> Settings:
     return Settings(
         env="test",
+        secret_key="test-secret-key-of-the-test-suite-0123456789",
         database_url=database_url,
         var_dir=tmp_path / "var",
         frontend_dist=tmp_path / "no-frontend",

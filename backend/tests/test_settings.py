@@ -14,9 +14,11 @@ def test_defaults_put_database_and_media_under_var(tmp_path: Path) -> None:
     assert s.media_root == tmp_path / "media"
 
 
-def test_default_secret_is_refused_in_production(tmp_path: Path) -> None:
-    with pytest.raises(ValidationError, match="TRACKLABEL_SECRET_KEY"):
-        Settings(env="production", var_dir=tmp_path)
+def test_default_secret_is_refused_outside_development(tmp_path: Path) -> None:
+    assert Settings(env="development", var_dir=tmp_path).secret_key == DEFAULT_SECRET
+    for env in ("test", "production"):
+        with pytest.raises(ValidationError, match="TRACKLABEL_SECRET_KEY"):
+            Settings(env=env, var_dir=tmp_path)  # type: ignore[arg-type]
     with pytest.raises(ValidationError, match="at least 32"):
         Settings(env="production", var_dir=tmp_path, secret_key="short")
     ok = Settings(env="production", var_dir=tmp_path, secret_key="x" * 40)

@@ -39,7 +39,7 @@ class Settings(BaseSettings):
             self.database_url = f"sqlite:///{self.var_dir / 'tracklabel.sqlite3'}"
         if self.media_dir is None:
             self.media_dir = self.var_dir / "media"
-        if self.env == "production" and self.secret_key == DEFAULT_SECRET:
+        if self.env != "development" and self.secret_key == DEFAULT_SECRET:
             raise ValueError(
                 "TRACKLABEL_SECRET_KEY must be set to a private value outside development"
             )
