@@ -31,7 +31,7 @@ def seed(var: Path, url: str) -> str:
     from tracklabel.db import Database
     from tracklabel.media import service as media_service
     from tracklabel.media.storage import MediaStore
-    from tracklabel.phase1 import service as phase1
+    from tracklabel.phase1 import campaigns as phase1
     from tracklabel.queries import service as queries
     from tracklabel.synth import generate, write_synthetic
 

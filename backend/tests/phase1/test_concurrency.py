@@ -13,7 +13,7 @@ from tests import factories
 from tracklabel.auth import service as auth_service
 from tracklabel.db import Database
 from tracklabel.media.storage import MediaStore
-from tracklabel.phase1 import service
+from tracklabel.phase1 import campaigns, service
 from tracklabel.tasks.models import Lease
 
 
@@ -27,8 +27,8 @@ def test_parallel_claims_respect_the_slots(
     vid, _v, _p = factories.synth_video(db, store, tmp_path, frames=6)
     factories.manual_queries(db, store, vid, [(0, 10.5 + i, 20.5) for i in range(tracks)])
     with db.session() as s:
-        created = service.create_campaign(
-            s, service.CampaignSpec(name="race", video_ids=[vid], redundancy=slots), None
+        created = campaigns.create_campaign(
+            s, campaigns.CampaignSpec(name="race", video_ids=[vid], redundancy=slots), None
         )
         campaign_id = created.campaign.id
         users = [

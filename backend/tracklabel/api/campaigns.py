@@ -11,8 +11,7 @@ from pydantic import BaseModel, Field
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import WorkerIn, WorkerOut
-from tracklabel.auth import service as auth_service
-from tracklabel.phase1 import progress, repository, service
+from tracklabel.phase1 import campaigns, progress, repository
 from tracklabel.tasks.models import Campaign
 
 router = APIRouter(prefix="/api/campaigns", tags=["campaigns"], route_class=TransactionalRoute)
@@ -84,7 +83,7 @@ class ProgressOut(BaseModel):
 
 
 def _out(request: Request, secret: str, session: SessionDep, c: Campaign) -> dict[str, object]:
-    token = service.campaign_token(secret, c)
+    token = campaigns.campaign_token(secret, c)
     return {
         "id": c.id,
         "name": c.name,
@@ -109,8 +108,8 @@ def create_campaign(
     session: SessionDep,
     settings: SettingsDep,
 ) -> CampaignCreatedOut:
-    spec = service.CampaignSpec(**body.model_dump())
-    created = service.create_campaign(session, spec, admin.id)
+    spec = campaigns.CampaignSpec(**body.model_dump())
+    created = campaigns.create_campaign(session, spec, admin.id)
     return CampaignCreatedOut(
         **_out(request, settings.secret_key, session, created.campaign),
         tasks=created.tasks,
@@ -137,7 +136,7 @@ def get_campaign(
     session: SessionDep,
     settings: SettingsDep,
 ) -> CampaignOut:
-    c = service.get_campaign(session, campaign_id)
+    c = campaigns.get_campaign(session, campaign_id)
     return CampaignOut.model_validate(_out(request, settings.secret_key, session, c))
 
 
@@ -150,13 +149,13 @@ def update_campaign(
     session: SessionDep,
     settings: SettingsDep,
 ) -> CampaignOut:
-    c = service.set_status(session, service.get_campaign(session, campaign_id), body.status)
+    c = campaigns.set_status(session, campaigns.get_campaign(session, campaign_id), body.status)
     return CampaignOut.model_validate(_out(request, settings.secret_key, session, c))
 
 
 @router.get("/{campaign_id}/progress")
 def campaign_progress(campaign_id: int, _admin: AdminUser, session: SessionDep) -> ProgressOut:
-    p = progress.campaign_progress(session, service.get_campaign(session, campaign_id))
+    p = progress.campaign_progress(session, campaigns.get_campaign(session, campaign_id))
     return ProgressOut.model_validate(p, from_attributes=True)
 
 
@@ -167,7 +166,7 @@ def campaign_progress(campaign_id: int, _admin: AdminUser, session: SessionDep) 
 )
 def workers_csv(campaign_id: int, _admin: AdminUser, session: SessionDep) -> Response:
     """Work per worker, for paying crowd workers."""
-    c = service.get_campaign(session, campaign_id)
+    c = campaigns.get_campaign(session, campaign_id)
     body = progress.workers_csv(progress.campaign_progress(session, c))
     filename = f"campaign-{c.id}-workers.csv"
     return Response(
@@ -187,10 +186,10 @@ def create_campaign_worker(
     settings: SettingsDep,
 ) -> WorkerOut:
     """A worker with a personal signed link that opens this campaign."""
-    c = service.get_campaign(session, campaign_id)
+    c = campaigns.get_campaign(session, campaign_id)
     worker = auth_service.create_worker(session, display_name=body.display_name, external_id=None)
     token = auth_service.worker_link_token(settings.secret_key, worker)
-    ctoken = service.campaign_token(settings.secret_key, c)
+    ctoken = campaigns.campaign_token(settings.secret_key, c)
     return WorkerOut(
         id=worker.id,
         display_name=worker.display_name,
@@ -217,7 +216,7 @@ def campaign_answers(
     campaign_id: int, _admin: AdminUser, session: SessionDep, track_id: int | None = None
 ) -> list[AnswerRow]:
     """Every saved answer (all saves, oldest first; the newest per frame counts)."""
-    service.get_campaign(session, campaign_id)
+    campaigns.get_campaign(session, campaign_id)
     return [
         AnswerRow(
             id=a.id,

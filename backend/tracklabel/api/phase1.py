@@ -14,7 +14,7 @@ from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import SessionOut
 from tracklabel.auth import service as auth_service
 from tracklabel.auth.models import User
-from tracklabel.phase1 import service
+from tracklabel.phase1 import campaigns, service
 
 router = APIRouter(prefix="/api/phase1", tags=["phase1"], route_class=TransactionalRoute)
 
@@ -140,7 +140,7 @@ def enter(
     token: str, body: EnterIn, response: Response, session: SessionDep, settings: SettingsDep
 ) -> EnterOut:
     """A worker arrives through a campaign link with the crowd platform's ids."""
-    user, campaign = service.enter_campaign(session, settings.secret_key, token, body.params)
+    user, campaign = campaigns.enter_campaign(session, settings.secret_key, token, body.params)
     issued = auth_service.start_session(session, user, settings.session_days)
     out = set_session_cookie(response, settings, issued)
     return EnterOut(
@@ -154,7 +154,7 @@ def enter(
 def resolve_campaign(
     token: str, _user: CurrentUser, session: SessionDep, settings: SettingsDep
 ) -> CampaignRef:
-    c = service.campaign_from_token(session, settings.secret_key, token)
+    c = campaigns.campaign_from_token(session, settings.secret_key, token)
     return CampaignRef(id=c.id, name=c.name, status=c.status)
 
 

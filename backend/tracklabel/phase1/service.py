@@ -1,170 +1,27 @@
-"""Phase-1 crowd labelling: campaigns, leases, answers that are never lost, consensus."""
+"""Phase-1 crowd labelling: leases, answers that are never lost, submitting a segment."""
 
 from __future__ import annotations
 
 import datetime as dt
 import logging
 import math
-import secrets
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from sqlalchemy import text
 from sqlalchemy.exc import IntegrityError, OperationalError
 from sqlalchemy.orm import Session
 
-from tracklabel.auth import service as auth_service
-from tracklabel.auth import tokens
 from tracklabel.auth.models import User
 from tracklabel.db import Database, utcnow
 from tracklabel.errors import Conflict, Forbidden, InvalidInput, NotFound
 from tracklabel.media.models import Video
-from tracklabel.phase1 import repository
-from tracklabel.phase1.consolidation import Answer, consolidate
-from tracklabel.phase1.order import phase1_frame_order, segments
-from tracklabel.tasks.models import Campaign, CampaignVideo, Lease, Phase1Answer, Task
+from tracklabel.phase1 import campaigns, repository, revisions
+from tracklabel.tasks.models import Campaign, Lease, Phase1Answer, Task
 from tracklabel.tracks.models import Query, Track, TrackRevision
-from tracklabel.tracks.points import encode_points
 
 log = logging.getLogger(__name__)
-
-CAMPAIGN_LINK_PURPOSE = "campaign-link"
-# Crowd platforms and the query parameter that carries the worker's id there.
-PLATFORM_PARAMS = (("mturk", "workerId"), ("prolific", "PROLIFIC_PID"))
-
-
-@dataclass(frozen=True)
-class CampaignSpec:
-    name: str
-    video_ids: Sequence[int]
-    segment_length: int = 0
-    redundancy: int = 1
-    lease_seconds: int = 1800
-    gold_share: float = 0.0
-    completion_code: str | None = None
-    redirect_url: str | None = None
-
-
-@dataclass
-class CampaignCreated:
-    campaign: Campaign
-    tasks: int
-    tracks: int
-    skipped_tracks: int
-
-
-def create_campaign(session: Session, spec: CampaignSpec, author_id: int | None) -> CampaignCreated:
-    name = spec.name.strip()
-    if not name or len(name) > 128:
-        raise InvalidInput("a campaign needs a name of 1 to 128 characters")
-    if repository.get_campaign_by_name(session, name) is not None:
-        raise Conflict(f"a campaign named {name!r} already exists")
-    if spec.segment_length < 0 or spec.redundancy < 1 or spec.lease_seconds < 30:
-        raise InvalidInput("segment length must be >= 0, redundancy >= 1, lease >= 30 s")
-    if not 0 <= spec.gold_share <= 1:
-        raise InvalidInput("the gold share must be between 0 and 1")
-    if spec.redirect_url and not spec.redirect_url.startswith(("https://", "http://")):
-        raise InvalidInput("the redirect URL must start with https:// or http://")
-    if not spec.video_ids:
-        raise InvalidInput("choose at least one video")
-    videos = []
-    for vid in dict.fromkeys(spec.video_ids):
-        video = session.get(Video, vid)
-        if video is None:
-            raise NotFound(f"video {vid} does not exist")
-        videos.append(video)
-    campaign = Campaign(
-        name=name,
-        phase=1,
-        segment_length=spec.segment_length,
-        redundancy=spec.redundancy,
-        lease_seconds=spec.lease_seconds,
-        gold_share=spec.gold_share,
-        completion_code=spec.completion_code or secrets.token_hex(4).upper(),
-        redirect_url=spec.redirect_url,
-        created_by=author_id,
-    )
-    session.add(campaign)
-    session.flush()
-    n_tasks = n_tracks = skipped = 0
-    for video in videos:
-        session.add(CampaignVideo(campaign_id=campaign.id, video_id=video.id))
-        for track, query in repository.tracks_needing_phase1(session, video.id):
-            order = phase1_frame_order(query.frame, video.num_frames)
-            if not order:
-                skipped += 1
-                continue
-            n_tracks += 1
-            for i, frames in enumerate(segments(order, spec.segment_length)):
-                session.add(
-                    Task(
-                        kind="phase1",
-                        campaign_id=campaign.id,
-                        track_id=track.id,
-                        segment_index=i,
-                        frames=frames,
-                        slots=spec.redundancy,
-                    )
-                )
-                n_tasks += 1
-    if n_tasks == 0:
-        raise InvalidInput(
-            "these videos have no tracks that need phase 1 (sample query points first)"
-        )
-    session.flush()
-    log.info("phase1.campaign.created campaign_id=%s tasks=%s", campaign.id, n_tasks)
-    return CampaignCreated(campaign, n_tasks, n_tracks, skipped)
-
-
-def get_campaign(session: Session, campaign_id: int) -> Campaign:
-    campaign = repository.get_campaign(session, campaign_id)
-    if campaign is None:
-        raise NotFound(f"campaign {campaign_id} does not exist")
-    return campaign
-
-
-def set_status(session: Session, campaign: Campaign, status: str) -> Campaign:
-    if status not in ("active", "paused"):
-        raise InvalidInput("status must be active or paused")
-    campaign.status = status
-    session.flush()
-    return campaign
-
-
-def campaign_token(secret: str, campaign: Campaign) -> str:
-    return tokens.sign(secret, CAMPAIGN_LINK_PURPOSE, str(campaign.id))
-
-
-def campaign_from_token(session: Session, secret: str, token: str) -> Campaign:
-    value = tokens.unsign(secret, CAMPAIGN_LINK_PURPOSE, token)
-    if value is None or not value.isdigit():
-        raise NotFound("this campaign link is not valid", code="invalid_link")
-    return get_campaign(session, int(value))
-
-
-def enter_campaign(
-    session: Session, secret: str, token: str, params: Mapping[str, str]
-) -> tuple[User, Campaign]:
-    """A worker arrives from a crowd platform with its ids in the query string."""
-    campaign = campaign_from_token(session, secret, token)
-    for platform, key in PLATFORM_PARAMS:
-        external = (params.get(key) or "").strip()
-        if external:
-            if len(external) > 128 or not external.isprintable():
-                raise InvalidInput(f"{key} is not a valid worker id")
-            user = auth_service.create_worker(
-                session,
-                display_name=f"{platform}:{external}",
-                platform=platform,
-                external_id=external,
-            )
-            return user, campaign
-    raise InvalidInput(
-        "this link needs the crowd platform's worker id (workerId or PROLIFIC_PID)",
-        code="no_worker_id",
-    )
-
 
 # ---- leases -----------------------------------------------------------------------------
 
@@ -202,7 +59,7 @@ def next_assignment(
 def _claim(session: Session, campaign_id: int, user_id: int) -> int | None:
     if session.get_bind().dialect.name == "sqlite":
         session.execute(text("UPDATE campaigns SET id = id WHERE id = :c"), {"c": campaign_id})
-    campaign = get_campaign(session, campaign_id)
+    campaign = campaigns.get_campaign(session, campaign_id)
     now = utcnow()
     current = repository.active_lease_for(session, user_id, campaign_id, now)
     if current is not None:
@@ -440,50 +297,5 @@ def submit(session: Session, lease_id: int, user: User) -> SubmitResult:
     if len(repository.submitted_leases(session, task.id)) >= task.slots:
         task.status = "done"
     log.info("phase1.segment.submitted lease_id=%s task_id=%s", lease.id, task.id)
-    revision = consolidate_track(session, track, query, video, campaign)
+    revision = revisions.consolidate_track(session, track, query, video, campaign)
     return SubmitResult(campaign.completion_code, campaign.redirect_url, revision)
-
-
-def consolidate_track(
-    session: Session, track: Track, query: Query, video: Video, campaign: Campaign
-) -> TrackRevision | None:
-    """Write the phase-1 revision once every frame of the track has its k answers."""
-    existing = repository.phase1_revision(session, track.id)
-    if existing is not None and existing.meta.get("campaign_id") == campaign.id:
-        return None
-    per_frame: dict[int, list[Answer]] = {}
-    workers: set[int] = set()
-    for task in repository.track_tasks(session, track.id, campaign.id):
-        done = repository.submitted_leases(session, task.id)[: task.slots]
-        if len(done) < task.slots:
-            return None
-        for lease in done:
-            workers.add(lease.user_id)
-            for frame, a in repository.latest_answers(session, lease.id).items():
-                per_frame.setdefault(frame, []).append(Answer(a.id, a.visible, a.x, a.y))
-    result = consolidate(per_frame, video.num_frames, query.frame, (query.x, query.y))
-    meta = {
-        "source": "phase1-consensus",
-        "campaign_id": campaign.id,
-        "workers": sorted(workers),
-        "answer_ids": {str(f.frame): list(f.answer_ids) for f in result.frames if f.answer_ids},
-        "spread_px": [f.spread_px for f in result.frames],
-        "n_visible": [f.n_visible for f in result.frames],
-        "n_hidden": [f.n_hidden for f in result.frames],
-    }
-    revision = TrackRevision(
-        track_id=track.id,
-        phase=1,
-        author_id=None,
-        parent_id=track.head_revision_id,
-        num_frames=video.num_frames,
-        points=encode_points(result.positions(), result.visibility()),
-        meta=meta,
-    )
-    session.add(revision)
-    session.flush()
-    track.head_revision_id = revision.id
-    track.status = "phase1"
-    session.flush()
-    log.info("phase1.track.consolidated track_id=%s revision_id=%s", track.id, revision.id)
-    return revision

@@ -1,0 +1,157 @@
+"""Phase-1 campaigns: creating them with their tasks, links and crowd-platform entry."""
+
+from __future__ import annotations
+
+import logging
+import secrets
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+from sqlalchemy.orm import Session
+
+from tracklabel.auth import service as auth_service
+from tracklabel.auth import tokens
+from tracklabel.auth.models import User
+from tracklabel.errors import Conflict, InvalidInput, NotFound
+from tracklabel.media.models import Video
+from tracklabel.phase1 import repository
+from tracklabel.phase1.order import phase1_frame_order, segments
+from tracklabel.tasks.models import Campaign, CampaignVideo, Task
+
+log = logging.getLogger(__name__)
+
+CAMPAIGN_LINK_PURPOSE = "campaign-link"
+# Crowd platforms and the query parameter that carries the worker's id there.
+PLATFORM_PARAMS = (("mturk", "workerId"), ("prolific", "PROLIFIC_PID"))
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    name: str
+    video_ids: Sequence[int]
+    segment_length: int = 0
+    redundancy: int = 1
+    lease_seconds: int = 1800
+    gold_share: float = 0.0
+    completion_code: str | None = None
+    redirect_url: str | None = None
+
+
+@dataclass
+class CampaignCreated:
+    campaign: Campaign
+    tasks: int
+    tracks: int
+    skipped_tracks: int
+
+
+def create_campaign(session: Session, spec: CampaignSpec, author_id: int | None) -> CampaignCreated:
+    name = spec.name.strip()
+    if not name or len(name) > 128:
+        raise InvalidInput("a campaign needs a name of 1 to 128 characters")
+    if repository.get_campaign_by_name(session, name) is not None:
+        raise Conflict(f"a campaign named {name!r} already exists")
+    if spec.segment_length < 0 or spec.redundancy < 1 or spec.lease_seconds < 30:
+        raise InvalidInput("segment length must be >= 0, redundancy >= 1, lease >= 30 s")
+    if not 0 <= spec.gold_share <= 1:
+        raise InvalidInput("the gold share must be between 0 and 1")
+    if spec.redirect_url and not spec.redirect_url.startswith(("https://", "http://")):
+        raise InvalidInput("the redirect URL must start with https:// or http://")
+    if not spec.video_ids:
+        raise InvalidInput("choose at least one video")
+    videos = []
+    for vid in dict.fromkeys(spec.video_ids):
+        video = session.get(Video, vid)
+        if video is None:
+            raise NotFound(f"video {vid} does not exist")
+        videos.append(video)
+    campaign = Campaign(
+        name=name,
+        phase=1,
+        segment_length=spec.segment_length,
+        redundancy=spec.redundancy,
+        lease_seconds=spec.lease_seconds,
+        gold_share=spec.gold_share,
+        completion_code=spec.completion_code or secrets.token_hex(4).upper(),
+        redirect_url=spec.redirect_url,
+        created_by=author_id,
+    )
+    session.add(campaign)
+    session.flush()
+    n_tasks = n_tracks = skipped = 0
+    for video in videos:
+        session.add(CampaignVideo(campaign_id=campaign.id, video_id=video.id))
+        for track, query in repository.tracks_needing_phase1(session, video.id):
+            order = phase1_frame_order(query.frame, video.num_frames)
+            if not order:
+                skipped += 1
+                continue
+            n_tracks += 1
+            for i, frames in enumerate(segments(order, spec.segment_length)):
+                session.add(
+                    Task(
+                        kind="phase1",
+                        campaign_id=campaign.id,
+                        track_id=track.id,
+                        segment_index=i,
+                        frames=frames,
+                        slots=spec.redundancy,
+                    )
+                )
+                n_tasks += 1
+    if n_tasks == 0:
+        raise InvalidInput(
+            "these videos have no tracks that need phase 1 (sample query points first)"
+        )
+    session.flush()
+    log.info("phase1.campaign.created campaign_id=%s tasks=%s", campaign.id, n_tasks)
+    return CampaignCreated(campaign, n_tasks, n_tracks, skipped)
+
+
+def get_campaign(session: Session, campaign_id: int) -> Campaign:
+    campaign = repository.get_campaign(session, campaign_id)
+    if campaign is None:
+        raise NotFound(f"campaign {campaign_id} does not exist")
+    return campaign
+
+
+def set_status(session: Session, campaign: Campaign, status: str) -> Campaign:
+    if status not in ("active", "paused"):
+        raise InvalidInput("status must be active or paused")
+    campaign.status = status
+    session.flush()
+    return campaign
+
+
+def campaign_token(secret: str, campaign: Campaign) -> str:
+    return tokens.sign(secret, CAMPAIGN_LINK_PURPOSE, str(campaign.id))
+
+
+def campaign_from_token(session: Session, secret: str, token: str) -> Campaign:
+    value = tokens.unsign(secret, CAMPAIGN_LINK_PURPOSE, token)
+    if value is None or not value.isdigit():
+        raise NotFound("this campaign link is not valid", code="invalid_link")
+    return get_campaign(session, int(value))
+
+
+def enter_campaign(
+    session: Session, secret: str, token: str, params: Mapping[str, str]
+) -> tuple[User, Campaign]:
+    """A worker arrives from a crowd platform with its ids in the query string."""
+    campaign = campaign_from_token(session, secret, token)
+    for platform, key in PLATFORM_PARAMS:
+        external = (params.get(key) or "").strip()
+        if external:
+            if len(external) > 128 or not external.isprintable():
+                raise InvalidInput(f"{key} is not a valid worker id")
+            user = auth_service.create_worker(
+                session,
+                display_name=f"{platform}:{external}",
+                platform=platform,
+                external_id=external,
+            )
+            return user, campaign
+    raise InvalidInput(
+        "this link needs the crowd platform's worker id (workerId or PROLIFIC_PID)",
+        code="no_worker_id",
+    )
