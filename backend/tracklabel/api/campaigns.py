@@ -11,6 +11,7 @@ from pydantic import BaseModel, Field
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import WorkerIn, WorkerOut
+from tracklabel.auth import service as auth_service
 from tracklabel.phase1 import campaigns, progress, repository
 from tracklabel.tasks.models import Campaign
 
