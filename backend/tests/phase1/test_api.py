@@ -335,3 +335,21 @@ def test_admin_reads_answers_and_revisions(
     # workers see neither
     assert w.get(f"/api/tracks/{tracks[0]}/revisions").status_code == 403
     assert w.get(f"/api/campaigns/{camp['id']}/answers").status_code == 403
+
+
+def test_personal_link_opens_the_campaign(
+    admin_client: TestClient, video_with_tracks: tuple[int, list[int]]
+) -> None:
+    vid, _ = video_with_tracks
+    camp = make_campaign(admin_client, vid)
+    r = admin_client.post(f"/api/campaigns/{camp['id']}/workers", json={"display_name": "Ada"})
+    assert r.status_code == 201
+    link = r.json()["link"]
+    token, ctoken = link.split("/w/", 1)[1].split("?campaign=")
+    w = TestClient(admin_client.app)
+    login = w.post("/api/auth/worker-link", json={"token": token})
+    assert login.status_code == 200 and login.json()["user"]["display_name"] == "Ada"
+    w.headers["X-CSRF-Token"] = login.json()["csrf_token"]
+    ref = w.get(f"/api/phase1/campaigns/resolve/{ctoken}").json()
+    assert ref["id"] == camp["id"]
+    assert w.post(f"/api/phase1/campaigns/{ref['id']}/next").status_code == 200
