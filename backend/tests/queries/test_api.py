@@ -67,6 +67,12 @@ def test_import_masks_and_sample(
     mask0 = cv2.imread(str(masks / "0.png"), cv2.IMREAD_UNCHANGED)
     assert rgba.shape == (H, W, 4)
     assert ((rgba[:, :, 3] > 0) == (mask0 > 0)).all()
+    etag = overlay.headers["etag"]
+    again = admin_client.get(f"/api/videos/{vid}/masks/0", headers={"If-None-Match": etag})
+    assert again.status_code == 304
+    # a re-import is a new version of the masks
+    assert post_masks(admin_client, vid, zip_dir(masks)).status_code == 200
+    assert admin_client.get(f"/api/videos/{vid}/masks/0").headers["etag"] != etag
 
     r = admin_client.post(f"/api/videos/{vid}/sampling", json={"seed": 3})
     assert r.status_code == 200, r.text
@@ -121,6 +127,11 @@ def test_resampling_keeps_labelled_and_manual_queries(
     after = {q["id"]: q for q in admin_client.get(f"/api/videos/{vid}/queries").json()}
     assert labelled["id"] in after and after[labelled["id"]]["labelled"]
     assert manual["id"] in after
+    # a request that changes nothing changes nothing, not even the origin
+    same = admin_client.patch(
+        f"/api/queries/{labelled['id']}", json={"x": labelled["x"], "kind": labelled["kind"]}
+    )
+    assert same.status_code == 200 and same.json()["origin"] == "algorithmic"
     # a labelled query can be neither moved nor deleted
     r2 = admin_client.patch(f"/api/queries/{labelled['id']}", json={"x": 5.5})
     assert r2.status_code == 409 and "already has labels" in r2.json()["detail"]

@@ -7,7 +7,7 @@ from starlette.concurrency import run_in_threadpool
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.uploads import multipart_body, receive_upload
-from tracklabel.errors import InvalidInput
+from tracklabel.errors import InvalidInput, NotFound
 from tracklabel.media import service as media_service
 from tracklabel.media.models import VideoObject
 from tracklabel.queries import mask_import, repository, service
@@ -163,15 +163,25 @@ def list_objects(video_id: int, _user: StaffUser, session: SessionDep) -> list[O
     responses={200: {"content": {"image/png": {}}}},
 )
 def mask_overlay(
-    video_id: int, t: int, _user: StaffUser, session: SessionDep, store: StoreDep
+    video_id: int,
+    t: int,
+    request: Request,
+    _user: StaffUser,
+    session: SessionDep,
+    store: StoreDep,
 ) -> Response:
     """Frame t's masks as a transparent PNG, each object in its colour."""
     video = media_service.get_video(session, video_id)
-    png = service.mask_overlay_png(store, video, t)
-    assert video.masks_imported_at is not None
-    etag = f'"{video.storage_key}-mask-{t}-{int(video.masks_imported_at.timestamp())}"'
+    if video.masks_imported_at is None:
+        raise NotFound(f"video {video.id} has no masks; import them first", code="no_masks")
+    # A re-import changes the masks: the import time (to the microsecond) is their version.
+    version = int(video.masks_imported_at.timestamp() * 1_000_000)
+    etag = f'"{video.storage_key}-mask-{t}-{version}"'
+    headers = {"ETag": etag, "Cache-Control": "private, no-cache"}
+    if request.headers.get("if-none-match") == etag:
+        return Response(status_code=304, headers=headers)
     return Response(
-        png, media_type="image/png", headers={"ETag": etag, "Cache-Control": "private, no-cache"}
+        service.mask_overlay_png(store, video, t), media_type="image/png", headers=headers
     )
 
 

@@ -326,20 +326,26 @@ def edit(
     y: float | None = None,
     kind: str | None = None,
 ) -> Query:
-    """Move or re-type a query. A query edited by hand is no longer replaced by sampling."""
+    """Move or re-type a query. A query edited by hand is no longer replaced by sampling;
+    a request that changes nothing changes nothing (not even the query's origin)."""
     if kind is not None and kind not in KINDS:
         raise InvalidInput(f"kind must be one of {', '.join(KINDS)}")
-    if x is not None or y is not None:
+    nx = x if x is not None else query.x
+    ny = y if y is not None else query.y
+    moved = (nx, ny) != (query.x, query.y)
+    retyped = kind is not None and kind != query.kind
+    if not (moved or retyped):
+        return query
+    if moved:
         _ensure_unlabelled(session, query, "moving")
-        nx, ny = x if x is not None else query.x, y if y is not None else query.y
         _check_point(video, query.frame, nx, ny)
         query.x, query.y = nx, ny
         if video.masks_imported_at is not None:
             obj, bbox = _object_at(session, store, video, query.frame, nx, ny)
             query.object_id, query.bbox = (obj.id if obj else None), bbox
-    if kind is not None and kind != query.kind:
+    if retyped:
         _ensure_unlabelled(session, query, "re-typing")
-        query.kind = kind
+        query.kind = kind  # type: ignore[assignment]
     query.origin = "manual"
     query.updated_at = utcnow()
     session.flush()
