@@ -87,6 +87,7 @@ test: install
 
 bench: install
 	$(BIN)/python bench/run.py
+	cd e2e && CI=1 npm run bench
 
 clean:
 	rm -rf $(VENV) frontend/node_modules frontend/dist e2e/node_modules

@@ -38,7 +38,7 @@ export default defineConfig({
   retries: 0,
   workers: 2,
   reporter: [["list"]],
-  outputDir: "test-results",
+  outputDir: `test-results/${port}`,
   use: {
     baseURL,
     trace: "retain-on-failure",

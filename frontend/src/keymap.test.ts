@@ -99,7 +99,11 @@ describe("formatting", () => {
   });
   it("groups by namespace in declaration order", () => {
     const groups = groupedShortcuts();
-    expect(groups.map((g) => g.namespace)).toEqual(["video", "app"]);
+    // Declaration order of the namespaces, whatever features add theirs.
+    const declared = [...new Set(Object.keys(keymap).map((id) => id.split(":")[0]))];
+    expect(groups.map((g) => g.namespace)).toEqual(declared);
+    expect(groups[0]?.namespace).toBe("video");
+    expect(groups.at(-1)?.namespace).toBe("app");
     expect(groups[0]?.title).toBe("Video");
     expect(groups[0]?.items[0]?.id).toBe("video:next-frame");
   });

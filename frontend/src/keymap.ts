@@ -19,6 +19,16 @@ export const keymap = {
   "video:back-5": { keys: ["shift+a", "<"], description: "5 frames back" },
   "video:first-frame": { keys: ["Home"], description: "First frame" },
   "video:last-frame": { keys: ["End"], description: "Last frame" },
+  "queries:add": { keys: ["q"], description: "Add a query: click on the frame (Q again or Esc cancels)" },
+  "queries:delete": { keys: ["Delete", "Backspace"], description: "Delete the selected query" },
+  "queries:masks": { keys: ["m"], description: "Show / hide the mask overlay" },
+  "phase1:next": { keys: ["Enter", "ArrowRight"], description: "Next frame (after you answered this one)" },
+  "phase1:prev": { keys: ["ArrowLeft"], description: "Back to the previous frame (to check or change it)" },
+  "phase1:hidden": { keys: ["h"], description: "The point is hidden in this frame (then next frame)" },
+  "phase1:zoom-in": { keys: ["+", "="], description: "Zoom in (or scroll on the frame)" },
+  "phase1:zoom-out": { keys: ["-"], description: "Zoom out" },
+  "phase1:zoom-reset": { keys: ["0"], description: "Show the whole frame" },
+  "phase1:loupe": { keys: ["l"], description: "Magnifier on / off" },
   "app:help": { keys: ["?"], description: "Show / hide keyboard shortcuts" },
   "app:close": { keys: ["Escape"], description: "Close dialog" },
 } as const satisfies Record<string, Shortcut>;
@@ -29,6 +39,8 @@ export type Handlers = Partial<Record<ActionId, (event: KeyboardEvent) => void>>
 
 export const NAMESPACE_TITLES: Record<string, string> = {
   video: "Video",
+  phase1: "Labelling",
+  queries: "Query points (admin)",
   app: "General",
 };
 

@@ -1,3 +1,4 @@
+import { AnnotationLayer, type AnnotationMode } from "./AnnotationLayer";
 import { FrameCache, imageBitmapLoader, isAbortError, type FrameLoader } from "./FrameCache";
 import { FrameView } from "./FrameView";
 import { clampFrameIndex, type Point, type Size } from "./geometry";
@@ -8,7 +9,8 @@ import { clampFrameIndex, type Point, type Size } from "./geometry";
  * later interaction modes (placing points, zoom) switch behaviour in one place.
  */
 
-export type StageMode = "view";
+/** "view" only shows; the others are the annotation layer's pointer modes. */
+export type StageMode = AnnotationMode;
 
 export interface FrameStageOptions {
   video: Size & { numFrames: number };
@@ -16,6 +18,8 @@ export interface FrameStageOptions {
   frameUrl?: (t: number) => string;
   load?: FrameLoader<ImageBitmap>;
   prefetchRadius?: number;
+  /** A transparent canvas over the frame canvas (same CSS box) for masks, queries and boxes. */
+  overlay?: HTMLCanvasElement;
 }
 
 export interface FrameStageEvents {
@@ -29,7 +33,9 @@ export interface FrameStageEvents {
 type Listeners = { [K in keyof FrameStageEvents]: Set<FrameStageEvents[K]> };
 
 export class FrameStage {
-  readonly mode: StageMode = "view";
+  private currentMode: StageMode = "view";
+  /** The layer over the frame, when an overlay canvas was given. */
+  readonly annotations: AnnotationLayer | null = null;
   private readonly view: FrameView;
   private readonly cache: FrameCache;
   private readonly numFrames: number;
@@ -48,6 +54,24 @@ export class FrameStage {
       load,
       radius: options.prefetchRadius,
     });
+    if (options.overlay) {
+      const layer = new AnnotationLayer(options.overlay, video);
+      this.annotations = layer;
+      layer.setViewport(this.view.store, this.view.viewport);
+      this.view.onViewport((store, vp) => {
+        layer.setViewport(store, vp);
+      });
+    }
+  }
+
+  get mode(): StageMode {
+    return this.currentMode;
+  }
+
+  /** Switch the pointer behaviour in one place (the overlay ignores the pointer in "view"). */
+  setMode(mode: StageMode): void {
+    this.currentMode = mode;
+    this.annotations?.setMode(mode);
   }
 
   on<K extends keyof FrameStageEvents>(event: K, listener: FrameStageEvents[K]): () => void {
@@ -98,6 +122,7 @@ export class FrameStage {
 
   dispose(): void {
     this.cache.dispose();
+    this.annotations?.dispose();
     this.view.dispose();
     for (const set of Object.values(this.listeners) as Set<unknown>[]) set.clear();
   }
@@ -105,6 +130,7 @@ export class FrameStage {
   private paint(bitmap: ImageBitmap, index: number): void {
     this.cache.pin(index);
     this.view.draw(bitmap, index);
+    this.annotations?.setFrame(index);
     this.setWaiting(false);
     for (const l of this.listeners.drawn) l(index);
   }

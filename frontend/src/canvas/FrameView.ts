@@ -1,6 +1,7 @@
 import {
   backingStoreSize,
   clientToVideo,
+  cssTransform,
   fitContain,
   frameRect,
   type Point,
@@ -15,7 +16,8 @@ export type FrameBitmap = CanvasImageSource & { width: number; height: number };
  * Draws one frame bitmap into a <canvas>, scaled to fit with its aspect kept, at the device's
  * pixel density. The canvas element exposes what it shows for tests and tools:
  * `data-frame` (frame index drawn), `data-scale`, `data-offset-x`, `data-offset-y` (viewport in
- * backing-store px: canvas = video × scale + offset) and `data-video-width/height`.
+ * backing-store px: canvas = video × scale + offset), the same in CSS px of the canvas box
+ * (`data-css-scale-x/y`, `data-css-offset-x/y`) and `data-video-width/height`.
  */
 export class FrameView {
   readonly canvas: HTMLCanvasElement;
@@ -25,6 +27,7 @@ export class FrameView {
   private bitmap: FrameBitmap | null = null;
   private index: number | null = null;
   private readonly resizeObserver: ResizeObserver | null = null;
+  private readonly viewportListeners = new Set<(store: Size, vp: Viewport) => void>();
 
   constructor(canvas: HTMLCanvasElement, video: Size) {
     const ctx = canvas.getContext("2d", { alpha: false });
@@ -45,6 +48,19 @@ export class FrameView {
 
   get viewport(): Viewport {
     return this.vp;
+  }
+
+  /** Backing-store size of the canvas. */
+  get store(): Size {
+    return { width: this.canvas.width, height: this.canvas.height };
+  }
+
+  /** Called after every resize with the new store size and viewport (layers drawn on top). */
+  onViewport(listener: (store: Size, vp: Viewport) => void): () => void {
+    this.viewportListeners.add(listener);
+    return () => {
+      this.viewportListeners.delete(listener);
+    };
   }
 
   /** Index of the frame currently on the canvas, or null before the first draw. */
@@ -68,7 +84,14 @@ export class FrameView {
     d.scale = String(this.vp.scale);
     d.offsetX = String(this.vp.offsetX);
     d.offsetY = String(this.vp.offsetY);
+    // The same transform in CSS px of the canvas box, for tests that move a real mouse.
+    const css = cssTransform(this.vp, rect, store);
+    d.cssScaleX = String(css.scaleX);
+    d.cssScaleY = String(css.scaleY);
+    d.cssOffsetX = String(css.offsetX);
+    d.cssOffsetY = String(css.offsetY);
     this.paint();
+    for (const l of this.viewportListeners) l(this.store, this.vp);
   }
 
   /** Show `bitmap` as frame `index`. */
@@ -86,6 +109,7 @@ export class FrameView {
 
   dispose(): void {
     this.resizeObserver?.disconnect();
+    this.viewportListeners.clear();
     this.bitmap = null;
   }
 

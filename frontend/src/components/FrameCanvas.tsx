@@ -1,7 +1,32 @@
 import { useEffect, useLayoutEffect, useRef } from "react";
 import { mediaUrls } from "../api/endpoints";
 import type { Video } from "../api/types";
-import { FrameStage } from "../canvas";
+import {
+  FrameStage,
+  type AnnotationLayers,
+  type BoxKind,
+  type Marker,
+  type SamplingBox,
+  type StageMode,
+} from "../canvas";
+import type { Point } from "../canvas/geometry";
+
+/** What the annotation layer over the frame shows and how it reacts to the pointer. */
+export interface FrameAnnotations {
+  mode: StageMode;
+  markers: readonly Marker[];
+  selected: number | null;
+  layers: AnnotationLayers;
+  /** URL of frame t's mask overlay; null when the video has no masks. Keep it stable. */
+  maskUrl: ((t: number) => string) | null;
+  boxes?: readonly SamplingBox[];
+  /** Kind of the next box drawn in "draw-box" mode. */
+  boxKind?: BoxKind;
+  onSelect?: (id: number | null) => void;
+  onAdd?: (point: { frame: number; x: number; y: number }) => void;
+  onMove?: (id: number, to: Point) => void;
+  onBox?: (box: SamplingBox) => void;
+}
 
 export interface FrameCanvasProps {
   video: Pick<Video, "id" | "width" | "height" | "num_frames" | "name">;
@@ -11,23 +36,31 @@ export interface FrameCanvasProps {
   onDrawn?: (index: number) => void;
   onLoadingChange?: (loading: boolean) => void;
   onError?: (index: number, error: unknown) => void;
+  /** Masks, queries and boxes drawn over the frame (a second, transparent canvas). */
+  annotations?: FrameAnnotations;
 }
+
+const NO_BOXES: readonly SamplingBox[] = [];
 
 /**
  * The one React wrapper around the canvas layer (STYLE rule 11): it owns a FrameStage for the
  * lifetime of the video and forwards its events as props. No drawing logic lives here.
  */
-export function FrameCanvas({ video, frame, prefetchRadius, onDrawn, onLoadingChange, onError }: FrameCanvasProps) {
+export function FrameCanvas({ video, frame, prefetchRadius, onDrawn, onLoadingChange, onError, annotations }: FrameCanvasProps) {
   const canvasRef = useRef<HTMLCanvasElement>(null);
+  const overlayRef = useRef<HTMLCanvasElement>(null);
   const stageRef = useRef<FrameStage | null>(null);
   const frameRef = useRef(frame);
   const callbacks = useRef({ onDrawn, onLoadingChange, onError });
+  const latest = useRef(annotations);
 
   useEffect(() => {
     callbacks.current = { onDrawn, onLoadingChange, onError };
-  }, [onDrawn, onLoadingChange, onError]);
+    latest.current = annotations;
+  });
 
   const { id, width, height, num_frames: numFrames } = video;
+  const hasOverlay = annotations !== undefined;
   useEffect(() => {
     const canvas = canvasRef.current;
     if (!canvas) return;
@@ -35,6 +68,7 @@ export function FrameCanvas({ video, frame, prefetchRadius, onDrawn, onLoadingCh
       video: { width, height, numFrames },
       frameUrl: (t) => mediaUrls.frame(id, t),
       prefetchRadius,
+      overlay: overlayRef.current ?? undefined,
     });
     stageRef.current = stage;
     const offs = [
@@ -42,13 +76,29 @@ export function FrameCanvas({ video, frame, prefetchRadius, onDrawn, onLoadingCh
       stage.on("loading", (l) => callbacks.current.onLoadingChange?.(l)),
       stage.on("error", (i, e) => callbacks.current.onError?.(i, e)),
     ];
+    const layer = stage.annotations;
+    const a = latest.current;
+    if (layer && a) {
+      offs.push(
+        layer.on("select", (sel) => latest.current?.onSelect?.(sel)),
+        layer.on("add", (p) => latest.current?.onAdd?.(p)),
+        layer.on("move", (qid, to) => latest.current?.onMove?.(qid, to)),
+        layer.on("box", (b) => latest.current?.onBox?.(b)),
+      );
+      stage.setMode(a.mode);
+      layer.setMarkers(a.markers);
+      layer.setSelected(a.selected);
+      layer.setLayers(a.layers);
+      layer.setMaskSource(a.maskUrl);
+      layer.setBoxes(a.boxes ?? NO_BOXES, a.boxKind ?? "foreground");
+    }
     stage.show(frameRef.current);
     return () => {
       for (const off of offs) off();
       stage.dispose();
       stageRef.current = null;
     };
-  }, [id, width, height, numFrames, prefetchRadius]);
+  }, [id, width, height, numFrames, prefetchRadius, hasOverlay]);
 
   // Layout effect: the new frame is requested before the browser paints this render.
   useLayoutEffect(() => {
@@ -57,12 +107,43 @@ export function FrameCanvas({ video, frame, prefetchRadius, onDrawn, onLoadingCh
     stageRef.current?.show(frame);
   }, [frame]);
 
+  const mode = annotations?.mode ?? "view";
+  const markers = annotations?.markers;
+  const selected = annotations?.selected ?? null;
+  const { masks = false, queries = true, otherFrames = false } = annotations?.layers ?? {};
+  const maskUrl = annotations?.maskUrl ?? null;
+  const boxes = annotations?.boxes ?? NO_BOXES;
+  const boxKind = annotations?.boxKind ?? "foreground";
+  useLayoutEffect(() => {
+    stageRef.current?.setMode(mode);
+  }, [mode]);
+  useLayoutEffect(() => {
+    if (markers) stageRef.current?.annotations?.setMarkers(markers);
+  }, [markers]);
+  useLayoutEffect(() => {
+    stageRef.current?.annotations?.setSelected(selected);
+  }, [selected]);
+  useLayoutEffect(() => {
+    stageRef.current?.annotations?.setLayers({ masks, queries, otherFrames });
+  }, [masks, queries, otherFrames]);
+  useLayoutEffect(() => {
+    stageRef.current?.annotations?.setMaskSource(maskUrl);
+  }, [maskUrl]);
+  useLayoutEffect(() => {
+    stageRef.current?.annotations?.setBoxes(boxes, boxKind);
+  }, [boxes, boxKind]);
+
   return (
-    <canvas
-      ref={canvasRef}
-      className="frame-canvas"
-      role="img"
-      aria-label={`Frame ${frame} of ${video.name}`}
-    />
+    <>
+      <canvas ref={canvasRef} className="frame-canvas" role="img" aria-label={`Frame ${frame} of ${video.name}`} />
+      {hasOverlay && (
+        <canvas
+          ref={overlayRef}
+          className="annotation-canvas"
+          role="img"
+          aria-label="Query overlay"
+        />
+      )}
+    </>
   );
 }

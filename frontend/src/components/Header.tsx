@@ -1,4 +1,4 @@
-import { Link } from "react-router";
+import { Link, NavLink } from "react-router";
 import { useLogout } from "../api/queries";
 import type { User } from "../api/types";
 
@@ -16,6 +16,14 @@ export function Header({ user }: { user: User | null }) {
         <img src="/favicon.svg" alt="" width={24} height={24} />
         <span>Tracklabel</span>
       </Link>
+      {user?.role === "admin" && (
+        <nav className="header-nav" aria-label="Main">
+          <NavLink to="/" end>
+            Datasets
+          </NavLink>
+          <NavLink to="/campaigns">Campaigns</NavLink>
+        </nav>
+      )}
       {user && (
         <div className="header-user">
           <span className="user-name">{user.display_name || user.username}</span>

@@ -8,8 +8,13 @@ import { FrameCanvas } from "../components/FrameCanvas";
 import { HelpOverlay } from "../components/HelpOverlay";
 import { Spinner } from "../components/Spinner";
 import { frameCounter, videoSummary } from "../format";
+import { useCurrentSession } from "../hooks/useCurrentSession";
 import { useKeymap } from "../hooks/useKeymap";
 import { FrameControls } from "./video/FrameControls";
+import { LegendBar } from "./video/QueryLegend";
+import { QueryPanel } from "./video/QueryPanel";
+import { QueryWorkbench } from "./video/QueryWorkbench";
+import { useQueryTools } from "./video/useQueryTools";
 
 export function VideoPage() {
   const { videoId = "" } = useParams();
@@ -28,6 +33,8 @@ function VideoViewer({ video }: { video: Video }) {
   const [loading, setLoading] = useState(false);
   const [loadError, setLoadError] = useState<string | null>(null);
   const [help, setHelp] = useState(false);
+  // The admin's query tools (masks, sampling, editing) over the same canvas.
+  const tools = useQueryTools(video, drawn, useCurrentSession().user.role === "admin");
 
   const go = useCallback((t: number) => setFrame(clampFrameIndex(t, video.num_frames)), [video.num_frames]);
   const step = useCallback((d: number) => setFrame((f) => clampFrameIndex(f + d, video.num_frames)), [video.num_frames]);
@@ -42,6 +49,7 @@ function VideoViewer({ video }: { video: Video }) {
           "video:back-5": () => step(-5),
           "video:first-frame": () => go(0),
           "video:last-frame": () => go(last),
+          ...tools.handlers,
           "app:help": () => setHelp(true),
         },
   );
@@ -67,26 +75,42 @@ function VideoViewer({ video }: { video: Video }) {
         </button>
       </div>
 
-      <div className="stage" aria-busy={loading}>
-        <FrameCanvas video={video} frame={frame} onDrawn={onDrawn} onLoadingChange={setLoading} onError={onError} />
-        {loading && <div className="stage-badge">Loading frame {frame}…</div>}
-        {loadError && (
-          <div className="stage-badge stage-badge-error" role="alert">
-            {loadError}
+      <div className={tools.enabled ? "video-workspace" : "video-main"}>
+        <div className="video-main">
+          <div className="stage" aria-busy={loading}>
+            <FrameCanvas
+              video={video}
+              frame={frame}
+              onDrawn={onDrawn}
+              onLoadingChange={setLoading}
+              onError={onError}
+              annotations={tools.annotations}
+            />
+            {loading && <div className="stage-badge">Loading frame {frame}…</div>}
+            {loadError && (
+              <div className="stage-badge stage-badge-error" role="alert">
+                {loadError}
+              </div>
+            )}
           </div>
-        )}
+          {tools.enabled && <LegendBar objects={tools.objects} masksShown={tools.layers.masks} />}
+
+          <FrameControls
+            frame={frame}
+            numFrames={video.num_frames}
+            counter={frameCounter(frame, video.num_frames)}
+            drawn={drawn}
+            onGo={go}
+            onStep={step}
+          />
+        </div>
+        {tools.enabled && <QueryPanel tools={tools} onGo={go} />}
       </div>
+      {tools.enabled && <QueryWorkbench tools={tools} />}
 
-      <FrameControls
-        frame={frame}
-        numFrames={video.num_frames}
-        counter={frameCounter(frame, video.num_frames)}
-        drawn={drawn}
-        onGo={go}
-        onStep={step}
-      />
-
-      {help && <HelpOverlay onClose={() => setHelp(false)} namespaces={["video", "app"]} />}
+      {help && (
+        <HelpOverlay onClose={() => setHelp(false)} namespaces={tools.enabled ? ["video", "queries", "app"] : ["video", "app"]} />
+      )}
     </div>
   );
 }

@@ -1,5 +1,6 @@
-import { useEffect, useRef } from "react";
-import { useParams } from "react-router";
+import { useEffect, useRef, useState } from "react";
+import { useNavigate, useParams, useSearchParams } from "react-router";
+import { phase1Api } from "../api/phase1Api";
 import { useWorkerLink } from "../api/queries";
 import { ErrorNotice } from "../components/ErrorNotice";
 import { Header } from "../components/Header";
@@ -11,6 +12,11 @@ export function WorkerEntryPage() {
   const link = useWorkerLink();
   const sent = useRef<string | null>(null);
   const { mutate } = link;
+  // A personal link for a campaign (`?campaign=<token>`) goes on to that campaign's task page.
+  const [search] = useSearchParams();
+  const campaign = search.get("campaign");
+  const navigate = useNavigate();
+  const [campaignError, setCampaignError] = useState<unknown>(null);
 
   useEffect(() => {
     // Exactly one exchange per token, also under StrictMode's double effects.
@@ -20,17 +26,26 @@ export function WorkerEntryPage() {
   }, [token, mutate]);
 
   const user = link.data?.user ?? null;
+  useEffect(() => {
+    if (!user || !campaign) return;
+    phase1Api.resolveCampaign(campaign).then(
+      (c) => void navigate(`/work/${String(c.id)}`, { replace: true }),
+      (err: unknown) => {
+        setCampaignError(err);
+      },
+    );
+  }, [user, campaign, navigate]);
   return (
     <div className="app">
       <Header user={user} />
       <main className="page">
-        {link.isError ? (
+        {link.isError || campaignError ? (
           <div className="empty-state">
             <h1>This link does not work</h1>
-            <ErrorNotice error={link.error} />
+            <ErrorNotice error={link.error ?? campaignError} />
             <p className="muted">Please check that you copied the whole link, or ask for a new one.</p>
           </div>
-        ) : user ? (
+        ) : user && !campaign ? (
           <div className="empty-state">
             <h1>Welcome, {user.display_name || user.username}</h1>
             <p className="muted">Your labelling tasks will appear here.</p>

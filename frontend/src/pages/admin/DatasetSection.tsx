@@ -3,6 +3,7 @@ import type { Dataset } from "../../api/types";
 import { ErrorNotice } from "../../components/ErrorNotice";
 import { Spinner } from "../../components/Spinner";
 import { formatDate } from "../../format";
+import { DatasetLinks } from "../dataset/DatasetLinks";
 import { UploadForm } from "./UploadForm";
 import { VideoCard } from "./VideoCard";
 
@@ -19,6 +20,7 @@ export function DatasetSection({ dataset }: { dataset: Dataset }) {
             {count} {count === 1 ? "video" : "videos"} · created {formatDate(dataset.created_at)}
           </p>
         </div>
+        <DatasetLinks datasetId={dataset.id} />
       </div>
       {videos.isPending && <Spinner label="Loading videos" />}
       {videos.isError && <ErrorNotice error={videos.error} />}

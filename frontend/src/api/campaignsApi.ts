@@ -1,0 +1,97 @@
+import { request } from "./client";
+
+/** Wire types and calls of the admin campaign endpoints (backend api/campaigns.py). */
+
+export type CampaignStatus = "active" | "paused";
+
+export interface Campaign {
+  id: number;
+  name: string;
+  segment_length: number;
+  redundancy: number;
+  lease_seconds: number;
+  gold_share: number;
+  completion_code: string;
+  redirect_url: string | null;
+  /** "active" or "paused". */
+  status: string;
+  created_at: string;
+  /** The campaign link to give to a crowd platform: http://host/c/<token>. */
+  link: string;
+  video_ids: number[];
+}
+
+export interface CampaignCreated extends Campaign {
+  tasks: number;
+  tracks: number;
+  skipped_tracks: number;
+}
+
+export interface CampaignCreate {
+  name: string;
+  video_ids: number[];
+  /** Frames per segment; 0 = the whole track in one segment. */
+  segment_length: number;
+  /** k: workers per segment. */
+  redundancy: number;
+  lease_seconds: number;
+  gold_share: number;
+  completion_code?: string;
+  redirect_url?: string;
+}
+
+export interface VideoProgress {
+  video_id: number;
+  name: string;
+  tracks: number;
+  tracks_done: number;
+  segments: number;
+  slots: number;
+  slots_submitted: number;
+  active_leases: number;
+}
+
+export interface WorkerProgress {
+  user_id: number;
+  display_name: string;
+  platform: string | null;
+  external_id: string | null;
+  answers: number;
+  segments_submitted: number;
+  active_leases: number;
+  seconds_working: number;
+  median_seconds_per_answer: number | null;
+}
+
+export interface CampaignProgress {
+  campaign_id: number;
+  videos: VideoProgress[];
+  workers: WorkerProgress[];
+}
+
+export interface CampaignWorker {
+  id: number;
+  display_name: string;
+  /** Personal link: http://host/w/<token>?campaign=<campaign token>. */
+  link: string;
+}
+
+const enc = (v: number | string) => encodeURIComponent(String(v));
+
+export const campaignsApi = {
+  list: () => request<Campaign[]>("/api/campaigns"),
+  get: (id: number | string) => request<Campaign>(`/api/campaigns/${enc(id)}`),
+  create: (body: CampaignCreate) => request<CampaignCreated>("/api/campaigns", { method: "POST", body }),
+  setStatus: (id: number | string, status: CampaignStatus) =>
+    request<Campaign>(`/api/campaigns/${enc(id)}`, { method: "PATCH", body: { status } }),
+  progress: (id: number | string) => request<CampaignProgress>(`/api/campaigns/${enc(id)}/progress`),
+  createWorker: (id: number | string, displayName: string) =>
+    request<CampaignWorker>(`/api/campaigns/${enc(id)}/workers`, {
+      method: "POST",
+      body: { display_name: displayName },
+    }),
+};
+
+export const campaignUrls = {
+  workersCsv: (id: number | string) => `/api/campaigns/${enc(id)}/workers.csv`,
+};

@@ -1,0 +1,59 @@
+import { useMutation, useQuery } from "@tanstack/react-query";
+import {
+  datasetsApi,
+  type ExportDownload,
+  type ExportFormat,
+  type ExportProgress,
+  type RevisionPolicy,
+} from "./datasetsApi";
+import { saveBlob } from "./download";
+
+/** Query keys and hooks of the dataset page and the statistics page (see queries.ts). */
+
+type Id = number | string;
+
+export const datasetKeys = {
+  // Under ["datasets", id] so that invalidating ["datasets"] (a new dataset, an upload) reaches them.
+  dataset: (datasetId: Id) => ["datasets", String(datasetId), "info"] as const,
+  stats: (datasetId: Id, revision: RevisionPolicy) => ["datasets", String(datasetId), "stats", revision] as const,
+};
+
+export function useDataset(datasetId: Id) {
+  return useQuery({ queryKey: datasetKeys.dataset(datasetId), queryFn: () => datasetsApi.get(datasetId) });
+}
+
+export function useDatasetStats(datasetId: Id, revision: RevisionPolicy) {
+  return useQuery({
+    queryKey: datasetKeys.stats(datasetId, revision),
+    queryFn: ({ signal }) => datasetsApi.stats(datasetId, revision, signal),
+    // Statistics read every track and mask: recompute when asked (revisit, policy change), not on a timer.
+    staleTime: 60_000,
+  });
+}
+
+export interface ExportRequest {
+  format: ExportFormat;
+  revision: RevisionPolicy;
+  signal: AbortSignal;
+}
+
+export type ExportSaved = Omit<ExportDownload, "blob">;
+
+/**
+ * Download the export and hand it to the browser's downloads. A mutation, so that a 401
+ * half-way goes through the app's one error policy (→ login). The result keeps no Blob: an
+ * export can be gigabytes, and the saved copy is the browser's now.
+ */
+export function useExportDownload(
+  datasetId: Id,
+  onProgress: (p: ExportProgress) => void,
+  save: (blob: Blob, filename: string) => void = saveBlob,
+) {
+  return useMutation({
+    mutationFn: async ({ format, revision, signal }: ExportRequest): Promise<ExportSaved> => {
+      const { blob, ...saved } = await datasetsApi.export(datasetId, format, revision, { signal, onProgress });
+      save(blob, saved.filename);
+      return saved;
+    },
+  });
+}

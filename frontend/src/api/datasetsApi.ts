@@ -1,0 +1,129 @@
+import { request } from "./client";
+import { downloadFile, intHeader, type DownloadProgress } from "./download";
+import type { Dataset } from "./types";
+
+/**
+ * Dataset page, export downloads and dataset statistics. The wire types mirror
+ * backend/tracklabel/export/schemas.py (DatasetStatsOut); like types.ts they become aliases of
+ * the generated schema once it exists.
+ */
+
+export type ExportFormat = "itto" | "tapvid" | "csv";
+export type RevisionPolicy = "accepted" | "newest" | "phase1" | "phase2" | "phase3";
+
+export interface Displacement {
+  /** % of the native frame diagonal. */
+  normalised_mean: number;
+  normalised_std: number;
+  pixels_mean: number;
+  pixels_std: number;
+}
+
+export interface Bor {
+  videos: number;
+  /** Fractions 0–1 (the paper's Table 2 prints them with two decimals). */
+  video_mean: number;
+  video_std: number;
+  object_mean: number;
+  object_std: number;
+}
+
+/** tracklabel.metrics.stats.DatasetStats; percentages are 0–100. */
+export interface Stats {
+  num_videos: number;
+  num_tracks: number;
+  total_frames: number;
+  mean_track_duration: number | null;
+  static_share: number | null;
+  reappearance_mean: number | null;
+  occlusion_rate_mean: number | null;
+  objects_per_video: number | null;
+  objects_source: string | null;
+  motion_buckets: Record<string, number | null>;
+  frame_to_start: Displacement | null;
+  frame_to_frame: Displacement | null;
+  bor: Bor | null;
+  tracks_per_kind: Record<string, number>;
+  errors: string[];
+}
+
+export interface VideoStats {
+  video_id: number;
+  name: string;
+  num_frames: number;
+  width: number;
+  height: number;
+  has_masks: boolean;
+  skipped_tracks: number;
+  stats: Stats;
+}
+
+export interface DatasetStats {
+  dataset: { id: number; name: string };
+  revision_policy: RevisionPolicy;
+  skipped_tracks: number;
+  /** The keys of motion_buckets, in bucket order. */
+  motion_bucket_labels: string[];
+  /** One sentence per figure (num_tracks, static_share, motion_buckets, bor, …). */
+  definitions: Record<string, string>;
+  overall: Stats;
+  videos: VideoStats[];
+}
+
+export interface ExportCounts {
+  /** X-Tracklabel-Tracks / X-Tracklabel-Skipped-Tracks (null if a proxy dropped them). */
+  tracks: number | null;
+  skipped: number | null;
+}
+
+export interface ExportProgress extends DownloadProgress, ExportCounts {
+  filename: string;
+}
+
+export interface ExportDownload extends ExportCounts {
+  blob: Blob;
+  filename: string;
+  bytes: number;
+}
+
+function countsOf(headers: Headers): ExportCounts {
+  return {
+    tracks: intHeader(headers, "X-Tracklabel-Tracks"),
+    skipped: intHeader(headers, "X-Tracklabel-Skipped-Tracks"),
+  };
+}
+
+type Id = number | string;
+const enc = (id: Id) => encodeURIComponent(String(id));
+
+export function exportUrl(datasetId: Id, format: ExportFormat, revision: RevisionPolicy): string {
+  const q = new URLSearchParams({ format, revision });
+  return `/api/datasets/${enc(datasetId)}/export?${q.toString()}`;
+}
+
+export const datasetsApi = {
+  get: (datasetId: Id) => request<Dataset>(`/api/datasets/${enc(datasetId)}`),
+  stats: (datasetId: Id, revision: RevisionPolicy, signal?: AbortSignal) =>
+    request<DatasetStats>(`/api/datasets/${enc(datasetId)}/stats?${new URLSearchParams({ revision }).toString()}`, {
+      signal,
+    }),
+  /** The streamed export as one Blob; progress carries the counts from the headers. */
+  async export(
+    datasetId: Id,
+    format: ExportFormat,
+    revision: RevisionPolicy,
+    options: { signal?: AbortSignal; onProgress?: (p: ExportProgress) => void } = {},
+  ): Promise<ExportDownload> {
+    const fallbackName = `dataset-${String(datasetId)}_${format}${format === "tapvid" ? ".pkl" : ".zip"}`;
+    let started: ExportCounts & { filename: string } = { tracks: null, skipped: null, filename: fallbackName };
+    const result = await downloadFile(exportUrl(datasetId, format, revision), {
+      signal: options.signal,
+      fallbackName,
+      onStart: (headers, filename) => {
+        started = { ...countsOf(headers), filename };
+      },
+      onProgress: (p) => options.onProgress?.({ ...p, ...started }),
+    });
+    return { blob: result.blob, filename: result.filename, bytes: result.bytes, ...countsOf(result.headers) };
+  },
+} as const;

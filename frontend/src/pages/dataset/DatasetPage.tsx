@@ -1,0 +1,88 @@
+import { useEffect } from "react";
+import { Link, useLocation, useParams } from "react-router";
+import { useDataset } from "../../api/datasetQueries";
+import { useDatasetVideos } from "../../api/queries";
+import type { Dataset } from "../../api/types";
+import { ErrorNotice } from "../../components/ErrorNotice";
+import { Spinner } from "../../components/Spinner";
+import { formatDate } from "../../format";
+import { UploadForm } from "../admin/UploadForm";
+import { VideoCard } from "../admin/VideoCard";
+import { ExportPanel } from "./ExportPanel";
+import "./dataset.css";
+
+/** `/datasets/:datasetId`: the dataset's videos and its export downloads (`#export` jumps there). */
+export function DatasetPage() {
+  const { datasetId = "" } = useParams();
+  const dataset = useDataset(datasetId);
+  if (dataset.isPending) return <Spinner label="Loading dataset" />;
+  if (dataset.isError) return <ErrorNotice error={dataset.error} />;
+  return <DatasetView key={String(dataset.data.id)} dataset={dataset.data} />;
+}
+
+export function Breadcrumb({ dataset, current }: { dataset: Dataset; current?: string }) {
+  return (
+    <nav className="breadcrumb" aria-label="Breadcrumb">
+      <Link to="/">Datasets</Link> <span aria-hidden="true">/</span>{" "}
+      {current ? (
+        <>
+          <Link to={`/datasets/${String(dataset.id)}`}>{dataset.name}</Link> <span aria-hidden="true">/</span>{" "}
+          <span aria-current="page">{current}</span>
+        </>
+      ) : (
+        <span aria-current="page">{dataset.name}</span>
+      )}
+    </nav>
+  );
+}
+
+function DatasetView({ dataset }: { dataset: Dataset }) {
+  const videos = useDatasetVideos(dataset.id);
+  const { hash } = useLocation();
+  const count = videos.data?.length ?? dataset.video_count;
+
+  useEffect(() => {
+    if (hash !== "#export") return;
+    const panel = document.getElementById("export");
+    panel?.scrollIntoView({ block: "start" });
+    panel?.focus({ preventScroll: true });
+  }, [hash]);
+
+  return (
+    <div className="dataset-page">
+      <div className="page-head">
+        <div>
+          <Breadcrumb dataset={dataset} />
+          <h1>{dataset.name}</h1>
+          <p className="muted small">
+            {count} {count === 1 ? "video" : "videos"} · created {formatDate(dataset.created_at)}
+          </p>
+        </div>
+        <div className="page-actions">
+          <Link className="button" to={`/datasets/${String(dataset.id)}/stats`}>
+            Statistics
+          </Link>
+        </div>
+      </div>
+      <div className="dataset-layout">
+        <section className="card dataset-videos" aria-labelledby="dataset-videos-title">
+          <h2 id="dataset-videos-title">Videos</h2>
+          {videos.isPending && <Spinner label="Loading videos" />}
+          {videos.isError && <ErrorNotice error={videos.error} />}
+          {videos.data && videos.data.length > 0 && (
+            <ul className="video-grid" aria-label={`Videos in ${dataset.name}`}>
+              {videos.data.map((v) => (
+                <li key={v.id}>
+                  <VideoCard video={v} />
+                </li>
+              ))}
+            </ul>
+          )}
+          {videos.data?.length === 0 && <p className="muted">No videos in this dataset yet.</p>}
+          <UploadForm datasetId={dataset.id} datasetName={dataset.name} />
+        </section>
+        <ExportPanel dataset={dataset} />
+      </div>
+    </div>
+  );
+}
