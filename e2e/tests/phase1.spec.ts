@@ -170,7 +170,9 @@ test("a crowd worker labels a segment from an MTurk link, survives going offline
     )
     .toBe(NUM_FRAMES);
 
-  // The network goes away: labelling goes on, the answers wait in the outbox.
+  // The network goes away (once what was answered so far is saved, so the count below is
+  // exactly the answers given offline): labelling goes on, the answers wait in the outbox.
+  await expect(status).toHaveText("Saved");
   await context.setOffline(true);
   for (let i = 4; i < 7; i++) await labelPosition(i);
   await expect(status).toHaveText(/^Offline — 3 pending$/);
@@ -221,14 +223,10 @@ test("a crowd worker labels a segment from an MTurk link, survives going offline
   for (const [frame, click] of clicks) {
     const a = latest.get(frame);
     expect(a?.visible, `frame ${frame} visible`).toBe(true);
-    const dx = Math.abs((a?.x ?? NaN) - click.under.x);
-    const dy = Math.abs((a?.y ?? NaN) - click.under.y);
-    errors.push(Math.max(dx, dy));
-    // The centre of the pixel under the mouse (FORMATS.md: pixel (i, j) → (j + 0.5, i + 0.5)).
-    expect(dx, `frame ${frame} x at zoom ${click.zoom}`).toBeLessThanOrEqual(0.5);
-    expect(dy, `frame ${frame} y at zoom ${click.zoom}`).toBeLessThanOrEqual(0.5);
-    expect((a?.x ?? 0) % 1).toBe(0.5);
-    expect((a?.y ?? 0) % 1).toBe(0.5);
+    // The stored answer is the video point under the mouse (sub-pixel, not snapped).
+    const err = Math.hypot((a?.x ?? NaN) - click.under.x, (a?.y ?? NaN) - click.under.y);
+    errors.push(err);
+    expect(err, `frame ${frame} at zoom ${click.zoom}`).toBeLessThanOrEqual(0.5);
   }
   for (const frame of hidden) expect(latest.get(frame)).toMatchObject({ visible: false, x: null, y: null });
   const zooms = new Set([...clicks.values()].map((c) => c.zoom.toFixed(2)));
@@ -256,7 +254,11 @@ test("a crowd worker labels a segment from an MTurk link, survives going offline
     const p = rev?.points[frame];
     const a = latest.get(frame);
     expect(p?.[2], `frame ${frame} visibility`).toBe(a?.visible);
-    if (a?.visible) expect([p?.[0], p?.[1]]).toEqual([a.x, a.y]);
+    // Revisions hold float32 (like the exported .npy): equal to the answer to float32 precision.
+    if (a?.visible) {
+      expect(p?.[0]).toBeCloseTo(a.x ?? NaN, 3);
+      expect(p?.[1]).toBeCloseTo(a.y ?? NaN, 3);
+    }
   }
 });
 

@@ -97,14 +97,18 @@ describe("PairView", () => {
     expect(Number(current.canvas.dataset.scale)).toBeCloseTo(400 / 640, 12); // not 1:1
   });
 
-  it("a click places the answer at the centre of the pixel under the pointer", async () => {
+  it("a click places the answer exactly at the video point under the pointer", async () => {
     const { view, current, deliver, places, exposed } = setup();
     view.show(6, null);
     await deliver(6);
     click(current.canvas, 420 + 100.3, 100 + 60.9);
     const vp = exposed();
     const p = clientToVideo({ x: 520.3, y: 160.9 }, { left: 420, top: 100, width: 400, height: 225 }, { width: 400, height: 225 }, vp);
-    expect(places).toEqual([{ frame: 6, ...pixelCentre(pixelAt(p)) }]);
+    expect(places).toHaveLength(1);
+    expect(places[0]?.frame).toBe(6);
+    expect(places[0]?.x).toBeCloseTo(p.x, 9);
+    expect(places[0]?.y).toBeCloseTo(p.y, 9);
+    expect(places[0]?.x).not.toBe(pixelCentre(pixelAt(p)).x); // sub-pixel, not snapped
   });
 
   it.each([1, 2])("wheel zoom keeps the click mapping exact (devicePixelRatio %d)", async (dpr) => {
@@ -123,7 +127,12 @@ describe("PairView", () => {
     const target = { x: 311.5, y: 122.5 };
     const client = videoToClient(target, rect, store, exposed());
     click(current.canvas, client.x + 0.2, client.y - 0.2);
-    expect(places).toEqual([{ frame: 7, ...target }]);
+    const want = clientToVideo({ x: client.x + 0.2, y: client.y - 0.2 }, rect, store, exposed());
+    expect(places).toHaveLength(1);
+    expect(places[0]?.frame).toBe(7);
+    expect(places[0]?.x).toBeCloseTo(want.x, 9);
+    expect(places[0]?.y).toBeCloseTo(want.y, 9);
+    expect(Math.hypot((places[0]?.x ?? 0) - target.x, (places[0]?.y ?? 0) - target.y)).toBeLessThan(0.2);
   });
 
   it("the reference stays centred on the query point when zoomed", async () => {

@@ -1,5 +1,5 @@
 import { FrameCache, imageBitmapLoader, isAbortError, type FrameLoader } from "./FrameCache";
-import { clampFrameIndex, snapToPixelCentre, videoToCanvas, wheelZoomFactor, type Point, type Size } from "./geometry";
+import { clampFrameIndex, clickAnswer, videoToCanvas, wheelZoomFactor, type Point, type Size } from "./geometry";
 import { drawAnswerMarker, drawBBox, drawLoupe, drawQueryArrow, loupePlacement } from "./marks";
 import { ZoomView } from "./ZoomView";
 
@@ -351,7 +351,7 @@ export class PairView {
 
   private placeAt(client: Point, timeStamp: number): void {
     if (this.modeValue !== "label" || this.cur.frameIndex !== this.wanted || this.wanted < 0) return;
-    const p = snapToPixelCentre(this.cur.clientToVideo(client), this.video);
+    const p = clickAnswer(this.cur.clientToVideo(client), this.video);
     if (!p) return;
     for (const l of this.listeners.place) l(this.wanted, p, { timeStamp });
   }

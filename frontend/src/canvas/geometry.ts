@@ -306,13 +306,13 @@ export function clientToCanvas(
 }
 
 /**
- * The answer for a click at video point p: the centre of the pixel under it (FORMATS.md raster
- * convention), or null outside the frame.
+ * The answer for a click at video point p: exactly where the click was, in video pixels
+ * (sub-pixel; zooming in gives the precision), or null outside the frame.
  */
-export function snapToPixelCentre(p: Point, video: Size): Point | null {
-  if (!isInsideFrame(p, video)) return null;
-  return pixelCentre(pixelAt(p, video));
+export function clickAnswer(p: Point, video: Size): Point | null {
+  return isInsideFrame(p, video) ? { x: p.x, y: p.y } : null;
 }
+
 
 /**
  * The video-px square a loupe of `diameter` canvas px magnifying `magnification` × the current

@@ -9,7 +9,7 @@ import {
   fitState,
   loupeSource,
   panBy,
-  snapToPixelCentre,
+  clickAnswer,
   videoToCanvas,
   videoToClient,
   wheelZoomFactor,
@@ -124,28 +124,18 @@ describe("click → video px under zoom, pan and devicePixelRatio", () => {
   });
 });
 
-describe("snapToPixelCentre", () => {
+describe("clickAnswer", () => {
   it.each([
-    [{ x: 0, y: 0 }, { x: 0.5, y: 0.5 }],
-    [{ x: 0.99, y: 0.01 }, { x: 0.5, y: 0.5 }],
-    [{ x: 12.5, y: 7.5 }, { x: 12.5, y: 7.5 }],
-    [{ x: 639.9, y: 359.9 }, { x: 639.5, y: 359.5 }],
-  ])("%o lands on the centre %o", (p, want) => {
-    expect(snapToPixelCentre(p, video)).toEqual(want);
+    { x: 0, y: 0 },
+    { x: 0.99, y: 0.01 },
+    { x: 12.37, y: 7.5 },
+    { x: 639.9, y: 359.9 },
+  ])("keeps the click %o exactly (sub-pixel)", (p) => {
+    expect(clickAnswer(p, video)).toEqual(p);
   });
 
   it.each([{ x: -0.01, y: 3 }, { x: 640, y: 3 }, { x: 3, y: 360 }])("refuses %o outside the frame", (p) => {
-    expect(snapToPixelCentre(p, video)).toBeNull();
-  });
-
-  it("the snapped point is within half a pixel of the click on each axis", () => {
-    for (let i = 0; i < 200; i++) {
-      const p = { x: (i * 37.77) % 640, y: (i * 19.31) % 360 };
-      const s = snapToPixelCentre(p, video);
-      if (!s) throw new Error("inside");
-      expect(Math.abs(s.x - p.x)).toBeLessThanOrEqual(0.5);
-      expect(Math.abs(s.y - p.y)).toBeLessThanOrEqual(0.5);
-    }
+    expect(clickAnswer(p, video)).toBeNull();
   });
 });
 
