@@ -1,6 +1,7 @@
 import path from "node:path";
 import { fileURLToPath } from "node:url";
-import { defineConfig, devices } from "@playwright/test";
+import { defineConfig } from "@playwright/test";
+import { chromium } from "./chromium";
 
 /**
  * Browser benchmarks (`npm run bench`): real Chromium against a real server started by
@@ -14,22 +15,6 @@ const baseURL = process.env.E2E_BASE_URL ?? `http://127.0.0.1:${port}`;
 const here = path.dirname(fileURLToPath(import.meta.url));
 const storageState = path.join(here, ".auth", `admin-${port}.json`);
 
-const chromium = {
-  ...devices["Desktop Chrome"],
-  viewport: { width: 1280, height: 800 },
-  launchOptions: {
-    executablePath: process.env.CHROMIUM_PATH ?? "/usr/bin/chromium",
-    args: [
-      "--no-sandbox",
-      "--disable-gpu",
-      "--disable-background-networking",
-      "--disable-component-update",
-      "--disable-sync",
-      "--no-first-run",
-      "--disable-quic",
-    ],
-  },
-};
 
 export default defineConfig({
   testDir: "./bench",

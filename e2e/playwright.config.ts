@@ -1,6 +1,7 @@
 import path from "node:path";
 import { fileURLToPath } from "node:url";
-import { defineConfig, devices } from "@playwright/test";
+import { defineConfig } from "@playwright/test";
+import { chromium } from "./chromium";
 
 /**
  * E2E suite against a real backend started by start-server.sh (fresh database with the demo
@@ -12,22 +13,6 @@ const here = path.dirname(fileURLToPath(import.meta.url));
 // Per port: several suites (or people) may run at once against different servers.
 export const STORAGE_STATE = path.join(here, ".auth", `admin-${port}.json`);
 
-const chromium = {
-  ...devices["Desktop Chrome"],
-  viewport: { width: 1280, height: 800 },
-  launchOptions: {
-    executablePath: process.env.CHROMIUM_PATH ?? "/usr/bin/chromium",
-    args: [
-      "--no-sandbox",
-      "--disable-gpu",
-      "--disable-background-networking",
-      "--disable-component-update",
-      "--disable-sync",
-      "--no-first-run",
-      "--disable-quic",
-    ],
-  },
-};
 
 export default defineConfig({
   testDir: "./tests",

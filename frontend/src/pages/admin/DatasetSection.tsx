@@ -1,11 +1,8 @@
 import { useDatasetVideos } from "../../api/queries";
 import type { Dataset } from "../../api/types";
-import { ErrorNotice } from "../../components/ErrorNotice";
-import { Spinner } from "../../components/Spinner";
 import { formatDate } from "../../format";
 import { DatasetLinks } from "../dataset/DatasetLinks";
-import { UploadForm } from "./UploadForm";
-import { VideoCard } from "./VideoCard";
+import { VideoList } from "./VideoList";
 
 export function DatasetSection({ dataset }: { dataset: Dataset }) {
   const videos = useDatasetVideos(dataset.id);
@@ -22,19 +19,7 @@ export function DatasetSection({ dataset }: { dataset: Dataset }) {
         </div>
         <DatasetLinks datasetId={dataset.id} />
       </div>
-      {videos.isPending && <Spinner label="Loading videos" />}
-      {videos.isError && <ErrorNotice error={videos.error} />}
-      {videos.data && videos.data.length > 0 && (
-        <ul className="video-grid" aria-label={`Videos in ${dataset.name}`}>
-          {videos.data.map((v) => (
-            <li key={v.id}>
-              <VideoCard video={v} />
-            </li>
-          ))}
-        </ul>
-      )}
-      {videos.data?.length === 0 && <p className="muted">No videos in this dataset yet.</p>}
-      <UploadForm datasetId={dataset.id} datasetName={dataset.name} />
+      <VideoList dataset={dataset} />
     </section>
   );
 }

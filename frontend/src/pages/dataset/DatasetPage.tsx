@@ -6,8 +6,7 @@ import type { Dataset } from "../../api/types";
 import { ErrorNotice } from "../../components/ErrorNotice";
 import { Spinner } from "../../components/Spinner";
 import { formatDate } from "../../format";
-import { UploadForm } from "../admin/UploadForm";
-import { VideoCard } from "../admin/VideoCard";
+import { VideoList } from "../admin/VideoList";
 import { ExportPanel } from "./ExportPanel";
 import "./dataset.css";
 
@@ -67,19 +66,7 @@ function DatasetView({ dataset }: { dataset: Dataset }) {
       <div className="dataset-layout">
         <section className="card dataset-videos" aria-labelledby="dataset-videos-title">
           <h2 id="dataset-videos-title">Videos</h2>
-          {videos.isPending && <Spinner label="Loading videos" />}
-          {videos.isError && <ErrorNotice error={videos.error} />}
-          {videos.data && videos.data.length > 0 && (
-            <ul className="video-grid" aria-label={`Videos in ${dataset.name}`}>
-              {videos.data.map((v) => (
-                <li key={v.id}>
-                  <VideoCard video={v} />
-                </li>
-              ))}
-            </ul>
-          )}
-          {videos.data?.length === 0 && <p className="muted">No videos in this dataset yet.</p>}
-          <UploadForm datasetId={dataset.id} datasetName={dataset.name} />
+          <VideoList dataset={dataset} />
         </section>
         <ExportPanel dataset={dataset} />
       </div>
