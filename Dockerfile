@@ -10,6 +10,7 @@ FROM python:3.11-slim-bookworm
 ENV PYTHONDONTWRITEBYTECODE=1 PYTHONUNBUFFERED=1 \
     TRACKLABEL_ENV=production \
     TRACKLABEL_VAR_DIR=/data \
+    TRACKLABEL_MIGRATIONS_DIR=/app/migrations \
     TRACKLABEL_FRONTEND_DIST=/app/frontend/dist
 WORKDIR /app
 COPY backend/ backend/

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from alembic import command
@@ -10,7 +11,9 @@ from sqlalchemy.engine import make_url
 
 from tracklabel.settings import REPO_ROOT
 
-MIGRATIONS_DIR = REPO_ROOT / "migrations"
+# The repository's migrations/ (editable installs, `make`); an installed package elsewhere
+# (a Docker image, a wheel) is told where they are.
+MIGRATIONS_DIR = Path(os.environ.get("TRACKLABEL_MIGRATIONS_DIR") or REPO_ROOT / "migrations")
 
 
 def alembic_config(database_url: str) -> Config:
