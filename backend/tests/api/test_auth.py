@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import pytest
 from fastapi.testclient import TestClient
 
 from tests.conftest import ADMIN_PASSWORD, REFINER_PASSWORD, login
@@ -116,3 +117,24 @@ def test_malformed_payloads_get_422_json(client: TestClient) -> None:
 def test_unknown_api_route_is_json_404(client: TestClient) -> None:
     r = client.get("/api/nothing-here")
     assert r.status_code == 404 and r.json()["error"] == "not_found"
+
+
+def test_an_unexpected_error_is_json_500(
+    app,
+    admin: int,
+    monkeypatch: pytest.MonkeyPatch,  # type: ignore[no-untyped-def]
+) -> None:
+    from tracklabel.media import repository
+
+    def broken(_session: object) -> None:
+        raise RuntimeError("a bug")
+
+    monkeypatch.setattr(repository, "list_datasets_with_counts", broken)
+    with TestClient(app, raise_server_exceptions=False) as c:
+        login(c, "admin", ADMIN_PASSWORD)
+        r = c.get("/api/datasets")
+    assert r.status_code == 500
+    assert r.json() == {
+        "error": "internal_error",
+        "detail": "something went wrong on the server; it was logged",
+    }

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import logging
+
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from tracklabel.errors import DomainError
+
+log = logging.getLogger(__name__)
 
 
 def _json(status: int, code: str, detail: str) -> JSONResponse:
@@ -30,6 +34,12 @@ def install_error_handlers(app: FastAPI) -> None:
     @app.exception_handler(RequestValidationError)
     async def validation_error(_request: Request, exc: RequestValidationError) -> JSONResponse:
         return _json(422, "invalid_request", _describe_validation(exc))
+
+    @app.exception_handler(Exception)
+    async def unexpected_error(request: Request, exc: Exception) -> JSONResponse:
+        # A bug, not bad input: logged with its traceback, answered as JSON like every error.
+        log.exception("api.error.unexpected path=%s", request.url.path, exc_info=exc)
+        return _json(500, "internal_error", "something went wrong on the server; it was logged")
 
     @app.exception_handler(StarletteHTTPException)
     async def http_error(_request: Request, exc: StarletteHTTPException) -> JSONResponse:
