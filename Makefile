@@ -56,6 +56,12 @@ lint: $(VENV)/.installed frontend/node_modules/.installed e2e/node_modules/.inst
 	$(BIN)/ruff check backend migrations bench
 	$(BIN)/ruff format --check backend migrations bench
 	cd backend && $(BIN)/mypy tracklabel
+	@# The frontend's API types must match the backend's OpenAPI (frontend/src/api/contract.ts).
+	@mkdir -p var && $(BIN)/tracklabel openapi var/openapi.check.json
+	@cd frontend && npx openapi-typescript ../var/openapi.check.json -o ../var/schema.check.d.ts \
+		--default-non-nullable false >/dev/null
+	@diff -q var/schema.check.d.ts frontend/src/api/schema.d.ts >/dev/null || { echo \
+		"frontend/src/api/schema.d.ts is out of date: run 'npm run gen:api' in frontend/"; exit 1; }
 	cd frontend && npm run typecheck && npm run lint
 	cd e2e && npx tsc --noEmit
 

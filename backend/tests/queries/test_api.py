@@ -157,9 +157,12 @@ def test_manual_query_add_move_retype_delete(
     assert r.json()["object_label"] == (int(mask0[4, 3]) or None)
     r = admin_client.patch(f"/api/queries/{q['id']}", json={"kind": "gradient"})
     assert r.json()["kind"] == "gradient"
-    for bad in ({"x": -1.0}, {"x": float(W)}, {"kind": "salient"}):
+    for bad in ({"x": -1.0}, {"x": float(W)}):
         r = admin_client.patch(f"/api/queries/{q['id']}", json=bad)
         assert r.status_code == 400, bad
+    # an unknown kind is a malformed request (the schema lists the kinds)
+    r = admin_client.patch(f"/api/queries/{q['id']}", json={"kind": "salient"})
+    assert r.status_code == 422 and "kind" in r.json()["detail"]
     assert (
         admin_client.post(
             f"/api/videos/{vid}/queries", json={"frame": T, "x": 1.0, "y": 1.0}

@@ -45,7 +45,7 @@ class QueryRef(BaseModel):
     frame: int
     x: float
     y: float
-    bbox: list[float] | None
+    bbox: tuple[float, float, float, float] | None
 
 
 class AnswerOut(BaseModel):

@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+from typing import Literal
+
 from fastapi import APIRouter, Request, Response, status
 from pydantic import BaseModel, Field
 from starlette.concurrency import run_in_threadpool
@@ -13,6 +15,8 @@ from tracklabel.media.models import VideoObject
 from tracklabel.queries import mask_import, repository, service
 from tracklabel.queries.sampling import SamplingParams
 from tracklabel.tracks.models import Query
+
+QueryKind = Literal["gradient", "random", "background", "manual"]
 
 router = APIRouter(tags=["queries"], route_class=TransactionalRoute)
 
@@ -38,14 +42,14 @@ class QueryOut(BaseModel):
     id: int
     video_id: int
     track_id: int
-    kind: str
-    origin: str
+    kind: QueryKind
+    origin: Literal["algorithmic", "manual", "imported"]
     object_id: int | None
     object_label: int | None
     frame: int
     x: float
     y: float
-    bbox: list[float] | None
+    bbox: tuple[float, float, float, float] | None  # [x0, y0, x1, y1) at the query frame
     labelled: bool
 
 
@@ -83,13 +87,13 @@ class QueryIn(BaseModel):
     frame: int = Field(ge=0)
     x: float
     y: float
-    kind: str = "manual"
+    kind: QueryKind = "manual"
 
 
 class QueryPatch(BaseModel):
     x: float | None = None
     y: float | None = None
-    kind: str | None = None
+    kind: QueryKind | None = None
 
 
 def object_out(o: VideoObject) -> ObjectOut:
@@ -107,19 +111,21 @@ def object_out(o: VideoObject) -> ObjectOut:
 
 
 def query_out(q: Query, track_id: int, labelled: bool, labels: dict[int, int]) -> QueryOut:
-    return QueryOut(
-        id=q.id,
-        video_id=q.video_id,
-        track_id=track_id,
-        kind=q.kind,
-        origin=q.origin,
-        object_id=q.object_id,
-        object_label=labels.get(q.object_id) if q.object_id else None,
-        frame=q.frame,
-        x=q.x,
-        y=q.y,
-        bbox=q.bbox,
-        labelled=labelled,
+    return QueryOut.model_validate(
+        {
+            "id": q.id,
+            "video_id": q.video_id,
+            "track_id": track_id,
+            "kind": q.kind,
+            "origin": q.origin,
+            "object_id": q.object_id,
+            "object_label": labels.get(q.object_id) if q.object_id else None,
+            "frame": q.frame,
+            "x": q.x,
+            "y": q.y,
+            "bbox": q.bbox,
+            "labelled": labelled,
+        }
     )
 
 

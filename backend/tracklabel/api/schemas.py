@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as dt
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -67,7 +68,7 @@ class VideoOut(BaseModel):
     fps: float
     num_frames: int
     sha256: str
-    source_kind: str
+    source_kind: Literal["file", "frames"]
     created_at: dt.datetime
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import BaseModel
 
 
@@ -58,7 +60,7 @@ class VideoStatsOut(BaseModel):
 
 class DatasetStatsOut(BaseModel):
     dataset: DatasetRef
-    revision_policy: str
+    revision_policy: Literal["accepted", "newest", "phase1", "phase2", "phase3"]
     skipped_tracks: int
     motion_bucket_labels: list[str]  # the keys of motion_buckets, in bucket order
     definitions: dict[str, str]  # what each figure means, for tooltips and captions

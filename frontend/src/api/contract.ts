@@ -1,0 +1,54 @@
+/**
+ * The wire types the frontend declares by hand (types.ts, *Api.ts) checked against the types
+ * generated from the backend's OpenAPI (schema.d.ts, `npm run gen:api`): `tsc` fails when the
+ * backend's responses no longer fit what the frontend reads, or the frontend's requests no
+ * longer fit what the backend accepts. Nothing here runs.
+ */
+import type { components } from "./schema";
+import type * as campaigns from "./campaignsApi";
+import type * as datasets from "./datasetsApi";
+import type * as phase1 from "./phase1Api";
+import type * as queries from "./queriesApi";
+import type * as wire from "./types";
+
+type S = components["schemas"];
+
+/** What the server sends must fit what the client expects. */
+type Reads<Server, Client> = [Server] extends [Client] ? true : ["server type does not fit", Server, Client];
+/** What the client sends must fit what the server accepts. */
+type Sends<Client, Server> = [Client] extends [Server] ? true : ["client type does not fit", Client, Server];
+
+// eslint-disable-next-line @typescript-eslint/no-unnecessary-type-parameters -- the parameter is the check
+function contract<T extends true>(): T | undefined {
+  return undefined;
+}
+
+export const checks = [
+  contract<Reads<S["UserOut"], wire.User>>(),
+  contract<Reads<S["SessionOut"], wire.Session>>(),
+  contract<Sends<wire.LoginRequest, S["LoginIn"]>>(),
+  contract<Sends<wire.WorkerLinkRequest, S["WorkerLinkIn"]>>(),
+  contract<Reads<S["DatasetOut"], wire.Dataset>>(),
+  contract<Sends<wire.DatasetCreate, S["DatasetIn"]>>(),
+  contract<Reads<S["VideoOut"], wire.Video>>(),
+  contract<Reads<S["IngestOut"], wire.UploadResult>>(),
+  contract<Reads<S["ObjectOut"], queries.VideoObject>>(),
+  contract<Reads<S["MaskImportOut"], queries.MaskImportResult>>(),
+  contract<Reads<S["QueryOut"], queries.QueryPoint>>(),
+  contract<Sends<queries.SamplingParams, S["SamplingIn"]>>(),
+  contract<Sends<queries.BoxSamplingParams, S["BoxSamplingIn"]>>(),
+  contract<Sends<queries.NewQuery, S["QueryIn"]>>(),
+  contract<Sends<queries.QueryPatch, S["QueryPatch"]>>(),
+  contract<Reads<S["CampaignRef"], phase1.CampaignRef>>(),
+  contract<Reads<S["EnterOut"], phase1.EnterResult>>(),
+  contract<Reads<S["AssignmentOut"], phase1.Assignment>>(),
+  contract<Sends<phase1.AnswerIn, S["AnswerIn"]>>(),
+  contract<Reads<S["SaveOut"], phase1.SaveOut>>(),
+  contract<Reads<S["SubmitOut"], phase1.SubmitOut>>(),
+  contract<Reads<S["CampaignOut"], campaigns.Campaign>>(),
+  contract<Reads<S["CampaignCreatedOut"], campaigns.CampaignCreated>>(),
+  contract<Sends<campaigns.CampaignCreate, S["CampaignIn"]>>(),
+  contract<Reads<S["ProgressOut"], campaigns.CampaignProgress>>(),
+  contract<Reads<S["WorkerOut"], campaigns.CampaignWorker>>(),
+  contract<Reads<S["DatasetStatsOut"], datasets.DatasetStats>>(),
+];
