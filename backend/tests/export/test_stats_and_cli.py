@@ -99,3 +99,10 @@ def test_commands(cli_env: None, built: BuiltDataset, tmp_path: Path) -> None:
     assert code == 0 and md.startswith("## Dataset statistics") and "| copy |" in md
     code, _, err = run("stats", "no-such-thing")
     assert code == 2 and "neither an ITTO folder nor a dataset" in err
+    # --revision picks the revisions as export does: no phase-3 revision → every track skipped
+    code, phase3, err = run("stats", "synth", "--format", "json", "--revision", "phase3")
+    assert code == 0, err
+    assert json.loads(phase3)["num_tracks"] == 0
+    assert json.loads(from_db)["num_tracks"] > 0
+    code, _, err = run("stats", "synth", "--revision", "latest")
+    assert code == 2 and "--revision must be one of" in err

@@ -180,11 +180,22 @@ def register(app: typer.Typer) -> None:
             typer.Argument(metavar="DATASET|ROOT", help="ITTO-layout root, or a dataset's name"),
         ],
         fmt: Annotated[str, typer.Option("--format", help="md|json")] = "md",
+        revision: Annotated[
+            str,
+            typer.Option(help="stored datasets: accepted|newest|phase1|phase2|phase3"),
+        ] = "accepted",
     ) -> None:
         """Dataset statistics (paper Tables 1, 2, 6, 7) of an ITTO tree or a stored dataset."""
         if Path(target).is_dir():
             raise typer.Exit(stats_command(Path(target), fmt))
         # Imported here: statistics of a file tree need no database.
         from tracklabel.export.command import dataset_stats_command
+        from tracklabel.export.policy import RevisionPolicy
 
-        raise typer.Exit(dataset_stats_command(target, fmt))
+        try:
+            policy = RevisionPolicy(revision)
+        except ValueError:
+            choices = "|".join(p.value for p in RevisionPolicy)
+            typer.echo(f"error: --revision must be one of {choices}", err=True)
+            raise typer.Exit(EXIT_USAGE) from None
+        raise typer.Exit(dataset_stats_command(target, fmt, policy))
