@@ -127,3 +127,18 @@ def test_empty_folder(tmp_path: Path) -> None:
     (tmp_path / "empty").mkdir()
     with pytest.raises(DecodeError, match="has no frames"):
         decode_any(tmp_path / "empty", tmp_path / "out", quality=90)
+
+
+def test_an_archive_member_that_expands_too_far_is_refused(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from tracklabel.media import decode
+
+    folder = write_frame_folder(tmp_path / "f", 2, ext="png")
+    archive = tmp_path / "frames.zip"
+    with zipfile.ZipFile(archive, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for p in folder.iterdir():
+            z.write(p, p.name)
+    monkeypatch.setattr(decode, "MAX_ARCHIVE_MEMBER_BYTES", 1000)  # the PNGs are bigger
+    with pytest.raises(DecodeError, match="more than an image can be"):
+        decode_any(archive, tmp_path / "out", quality=90)

@@ -20,6 +20,9 @@ VIDEO_SUFFIXES = frozenset({".mp4", ".avi", ".webm", ".mov", ".mkv", ".m4v", ".m
 FRAME_NAME_RE = re.compile(r"^(\d+)\.(jpe?g|png)$", re.IGNORECASE)
 DEFAULT_FOLDER_FPS = 30.0
 THUMB_WIDTH = 320
+# One image inside an uploaded archive, uncompressed: far above any real frame or mask (an 8K
+# RGB PNG is ~100 MB), far below what a zip bomb expands to.
+MAX_ARCHIVE_MEMBER_BYTES = 512 * 1024 * 1024
 
 # (frames done, frames expected or None)
 Progress = Callable[[int, int | None], None]
@@ -215,13 +218,23 @@ def decode_frame_zip(
         frames = list_frame_files(list(members), path.name)
 
         def reader(info: zipfile.ZipInfo) -> Callable[[], bytes]:
-            return lambda: archive.read(info)
+            return lambda: read_archive_member(archive, info, path.name)
 
         items = [(name, reader(members[name])) for _, name in frames]
         try:
             return _decode_frame_sources(items, path.name, out_dir, quality, fps, progress)
         except (zipfile.BadZipFile, OSError) as exc:
             raise DecodeError(f"{path.name}: the archive is damaged ({exc})") from exc
+
+
+def read_archive_member(archive: zipfile.ZipFile, info: zipfile.ZipInfo, origin: str) -> bytes:
+    """A member's bytes, refusing one that would expand beyond any real image."""
+    if info.file_size > MAX_ARCHIVE_MEMBER_BYTES:
+        raise DecodeError(
+            f"{origin}: {Path(info.filename).name} expands to {info.file_size / 1e6:.0f} MB, "
+            f"more than an image can be (limit {MAX_ARCHIVE_MEMBER_BYTES / 1e6:.0f} MB)"
+        )
+    return archive.read(info)
 
 
 def decode_any(

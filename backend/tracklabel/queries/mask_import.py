@@ -19,6 +19,7 @@ from sqlalchemy.orm import Session
 
 from tracklabel.db import on_commit, on_rollback, utcnow
 from tracklabel.errors import InvalidInput
+from tracklabel.media.decode import DecodeError, read_archive_member
 from tracklabel.media.models import ObjectFrameStat, Video, VideoObject
 from tracklabel.media.storage import MediaStore
 from tracklabel.queries import repository
@@ -184,7 +185,11 @@ def import_mask_zip(
                 )
             seen[name] = info.filename
             # Written under our own temporary folder by its validated base name only.
-            (Path(tmp) / name).write_bytes(zf.read(info))
+            try:
+                data = read_archive_member(zf, info, archive.name)
+            except DecodeError as exc:
+                raise InvalidInput(str(exc), code="invalid_masks") from exc
+            (Path(tmp) / name).write_bytes(data)
         if not seen:
             raise InvalidInput("the archive holds no PNG masks", code="invalid_masks")
         return import_mask_dir(session, store, video, Path(tmp), progress=progress)
