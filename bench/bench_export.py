@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "backend"))
 from tracklabel import migrate
 from tracklabel.db import Database
 from tracklabel.export import service
-from tracklabel.export.arrays import encode_points
+from tracklabel.tracks.points import encode_points
 from tracklabel.export.importer import import_itto
 from tracklabel.export.policy import RevisionPolicy
 from tracklabel.export.stats import dataset_stats

@@ -61,15 +61,17 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
     app.state.store = MediaStore(settings.media_root)
     install_error_handlers(app)
     app.add_middleware(ServerTimingMiddleware)
+    # Routes are matched in order: the ones hit many times a second (answer saves, frames)
+    # come first.
     for router in (
+        phase1.router,
+        videos.router,
         health.router,
         auth.router,
         workers.router,
         datasets.router,
-        videos.router,
         queries.router,
         campaigns.router,
-        phase1.router,
         tracks.router,
         exports.router,
     ):

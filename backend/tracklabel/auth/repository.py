@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import datetime as dt
 
-from sqlalchemy import delete, select
+from sqlalchemy import bindparam, delete, select
 from sqlalchemy.orm import Session
 
 from tracklabel.auth.models import AuthSession, Role, User
@@ -31,15 +31,19 @@ def list_users(session: Session, role: Role | None = None) -> list[User]:
     return list(session.scalars(stmt))
 
 
+# Built once: constructing a statement costs more than running it, and every request runs it.
+_LIVE_SESSION = (
+    select(AuthSession, User)
+    .join(User, User.id == AuthSession.user_id)
+    .where(AuthSession.id == bindparam("sid"), AuthSession.expires_at > bindparam("now"))
+)
+
+
 def get_live_session(
     session: Session, session_id: str, now: dt.datetime
 ) -> tuple[AuthSession, User] | None:
     """The session and its user in one round trip (every request does this)."""
-    row = session.execute(
-        select(AuthSession, User)
-        .join(User, User.id == AuthSession.user_id)
-        .where(AuthSession.id == session_id, AuthSession.expires_at > now)
-    ).first()
+    row = session.execute(_LIVE_SESSION, {"sid": session_id, "now": now}).first()
     return (row[0], row[1]) if row is not None else None
 
 

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import datetime as dt
 from collections.abc import Collection, Sequence
+from typing import Any
 
-from sqlalchemy import and_, func, or_, select, true
+from sqlalchemy import and_, bindparam, func, or_, select, true
 from sqlalchemy.orm import Session
+from sqlalchemy.sql.dml import ReturningInsert
 
 from tracklabel.auth.models import User
 from tracklabel.media.models import Video
@@ -150,20 +152,39 @@ def get_lease(session: Session, lease_id: int) -> Lease | None:
     return session.get(Lease, lease_id)
 
 
+# Built once (every answer save runs it): see auth.repository._LIVE_SESSION.
+_LEASE_PARTS = (
+    select(Lease, Task, Track, Query, Video, Campaign)
+    .join(Task, Task.id == Lease.task_id)
+    .join(Track, Track.id == Task.track_id)
+    .join(Query, Query.id == Track.query_id)
+    .join(Video, Video.id == Track.video_id)
+    .join(Campaign, Campaign.id == Task.campaign_id)
+    .where(Lease.id == bindparam("lease_id"))
+)
+
+
 def lease_parts(
     session: Session, lease_id: int
 ) -> tuple[Lease, Task, Track, Query, Video, Campaign] | None:
     """An assignment with everything it needs, in one round trip (every save does this)."""
-    row = session.execute(
-        select(Lease, Task, Track, Query, Video, Campaign)
-        .join(Task, Task.id == Lease.task_id)
-        .join(Track, Track.id == Task.track_id)
-        .join(Query, Query.id == Track.query_id)
-        .join(Video, Video.id == Track.video_id)
-        .join(Campaign, Campaign.id == Task.campaign_id)
-        .where(Lease.id == lease_id)
-    ).first()
+    row = session.execute(_LEASE_PARTS, {"lease_id": lease_id}).first()
     return None if row is None else (row[0], row[1], row[2], row[3], row[4], row[5])
+
+
+def _insert_ignoring_known_keys(dialect: str) -> ReturningInsert[Any]:
+    if dialect == "postgresql":
+        from sqlalchemy.dialects.postgresql import insert as pg_insert
+
+        pg = pg_insert(Phase1Answer).on_conflict_do_nothing(index_elements=["idempotency_key"])
+        return pg.returning(Phase1Answer.idempotency_key)
+    from sqlalchemy.dialects.sqlite import insert as sqlite_insert
+
+    lite = sqlite_insert(Phase1Answer).on_conflict_do_nothing(index_elements=["idempotency_key"])
+    return lite.returning(Phase1Answer.idempotency_key)
+
+
+_INSERTS: dict[str, ReturningInsert[Any]] = {}
 
 
 def insert_answers(session: Session, rows: list[dict[str, object]]) -> set[str]:
@@ -171,19 +192,11 @@ def insert_answers(session: Session, rows: list[dict[str, object]]) -> set[str]:
 
     Returns the keys actually inserted now.
     """
-    if session.get_bind().dialect.name == "postgresql":
-        from sqlalchemy.dialects.postgresql import insert as pg_insert
-
-        pg = pg_insert(Phase1Answer).on_conflict_do_nothing(index_elements=["idempotency_key"])
-        result = session.execute(pg.returning(Phase1Answer.idempotency_key), rows)
-    else:
-        from sqlalchemy.dialects.sqlite import insert as sqlite_insert
-
-        lite = sqlite_insert(Phase1Answer).on_conflict_do_nothing(
-            index_elements=["idempotency_key"]
-        )
-        result = session.execute(lite.returning(Phase1Answer.idempotency_key), rows)
-    return set(result.scalars())
+    dialect = session.get_bind().dialect.name
+    stmt = _INSERTS.get(dialect)
+    if stmt is None:
+        stmt = _INSERTS[dialect] = _insert_ignoring_known_keys(dialect)
+    return {str(key) for key in session.execute(stmt, rows).scalars()}
 
 
 def latest_answers(session: Session, lease_id: int) -> dict[int, Phase1Answer]:
