@@ -26,7 +26,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "backend"))
 from tracklabel import migrate
 from tracklabel.db import Database
 from tracklabel.export import service
-from tracklabel.tracks.points import encode_points
 from tracklabel.export.importer import import_itto
 from tracklabel.export.policy import RevisionPolicy
 from tracklabel.export.stats import dataset_stats
@@ -36,6 +35,7 @@ from tracklabel.queries import mask_import
 from tracklabel.queries import repository as query_repository
 from tracklabel.synth import generate, write_synthetic
 from tracklabel.tracks.models import Query, Track, TrackRevision
+from tracklabel.tracks.points import encode_points
 
 W, H = 640, 360
 OPTIONS = media_service.IngestOptions(90, 10**10)
