@@ -9,10 +9,9 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import pytest
 from sqlalchemy import func, select
 
-from tests.export.builder import OPTIONS, BuiltDataset, H, T, W, build_dataset
+from tests.export.builder import OPTIONS, BuiltDataset, H, T, W
 from tracklabel.db import Database
 from tracklabel.export import service
 from tracklabel.export.importer import import_itto
@@ -35,11 +34,6 @@ def export(
     with db.session() as s:
         plan = service.plan_export(s, service.find_dataset(s, name), policy)
     return service.export_to_path(db.session, store, plan, fmt, out), plan
-
-
-@pytest.fixture
-def built(db: Database, store: MediaStore, tmp_path: Path) -> BuiltDataset:
-    return build_dataset(db, store, tmp_path / "src")
 
 
 def sidecar_tracks(root: Path, video: str) -> list[dict[str, object]]:

@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import json
 import pickle
-from collections.abc import Iterator
 from pathlib import Path
 
-import pytest
 from typer.testing import CliRunner
 
-from tests.export.builder import BuiltDataset, T, build_dataset
+from tests.export.builder import BuiltDataset, T
 from tracklabel import cli
 from tracklabel.db import Database
 from tracklabel.evaluation.command import stats_from_itto_root
@@ -19,12 +17,6 @@ from tracklabel.export.policy import RevisionPolicy
 from tracklabel.export.stats import dataset_stats
 from tracklabel.media.storage import MediaStore
 from tracklabel.metrics.stats import render_stats_markdown
-from tracklabel.settings import Settings, get_settings
-
-
-@pytest.fixture
-def built(db: Database, store: MediaStore, tmp_path: Path) -> BuiltDataset:
-    return build_dataset(db, store, tmp_path / "src")
 
 
 def test_stats_from_the_database_equal_stats_from_the_export(
@@ -43,15 +35,6 @@ def test_stats_from_the_database_equal_stats_from_the_export(
     assert from_db.bor is not None and from_db.bor.videos == 1  # only alpha has masks
     assert from_db.objects_source == "masks+object_ids"
     assert from_db.tracks_per_kind["manual"] == 2
-
-
-@pytest.fixture
-def cli_env(settings: Settings, monkeypatch: pytest.MonkeyPatch, db: Database) -> Iterator[None]:
-    monkeypatch.setenv("TRACKLABEL_DATABASE_URL", settings.database_url)
-    monkeypatch.setenv("TRACKLABEL_VAR_DIR", str(settings.var_dir))
-    get_settings.cache_clear()
-    yield
-    get_settings.cache_clear()
 
 
 def run(*args: str | Path) -> tuple[int, str, str]:

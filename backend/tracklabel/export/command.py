@@ -1,6 +1,6 @@
-"""Command-line entry points ``tracklabel export``, ``tracklabel import-itto`` and the database
-half of ``tracklabel stats`` (the ``stats`` command itself lives with the evaluation, which
-hands a name that is not a folder to :func:`dataset_stats_command`).
+"""Command-line entry points ``tracklabel export``, ``import-itto``, ``import-tapvid`` and the
+database half of ``tracklabel stats`` (the ``stats`` command itself lives with the evaluation,
+which hands a name that is not a folder to :func:`dataset_stats_command`).
 
 Reports go to stdout, progress and problems to stderr. ``register(app)`` adds the commands.
 The CLI helpers (database, progress bar, error rendering) are imported from ``tracklabel.cli``
@@ -11,14 +11,22 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from tracklabel.export.plan import ExportPlan
 from tracklabel.export.policy import RevisionPolicy
 from tracklabel.export.service import ExportFormat
+
+if TYPE_CHECKING:
+    from sqlalchemy.orm import Session
+
+    from tracklabel.export.import_store import ImportProgress, ImportResult
+    from tracklabel.media.service import IngestOptions
+    from tracklabel.media.storage import MediaStore
 
 EXIT_OK = 0
 EXIT_USAGE = 2
@@ -68,9 +76,11 @@ def export_command(dataset: str, out: Path, fmt: ExportFormat, revision: Revisio
     )
 
 
-def import_command(root: Path, dataset: str | None) -> None:
+def _run_import(
+    run: Callable[[Session, MediaStore, IngestOptions, ImportProgress], ImportResult],
+) -> None:
+    """Run one importer in one transaction with a progress bar, then report what it stored."""
     from tracklabel.cli import domain_errors, err, open_db, progress_bar
-    from tracklabel.export.importer import import_itto
     from tracklabel.media.service import IngestOptions
     from tracklabel.media.storage import MediaStore
 
@@ -82,14 +92,7 @@ def import_command(root: Path, dataset: str | None) -> None:
 
         options = IngestOptions(settings.jpeg_quality, settings.max_upload_bytes)
         with db.session() as session:
-            result = import_itto(
-                session,
-                MediaStore(settings.media_root),
-                root,
-                options,
-                dataset_name=dataset,
-                progress=report,
-            )
+            result = run(session, MediaStore(settings.media_root), options, report)
             summary = [(v.name, v.id, v.num_frames, n) for v, n in result.videos]
             name, dataset_id = result.dataset.name, result.dataset.id
     for warning in result.warnings:
@@ -100,6 +103,26 @@ def import_command(root: Path, dataset: str | None) -> None:
         f"imported {len(summary)} videos, {sum(s[3] for s in summary)} tracks into dataset "
         f"{name!r} (id {dataset_id})",
         highlight=False,
+    )
+
+
+def import_command(root: Path, dataset: str | None) -> None:
+    from tracklabel.export.importer import import_itto
+
+    _run_import(
+        lambda session, store, options, report: import_itto(
+            session, store, root, options, dataset_name=dataset, progress=report
+        )
+    )
+
+
+def import_tapvid_command(path: Path, dataset: str | None, fps: float | None) -> None:
+    from tracklabel.export.tapvid_import import import_tapvid
+
+    _run_import(
+        lambda session, store, options, report: import_tapvid(
+            session, store, path, options, dataset_name=dataset, fps=fps, progress=report
+        )
     )
 
 
@@ -133,7 +156,7 @@ def dataset_stats_command(
 
 
 def register(app: typer.Typer) -> None:
-    """Add ``export`` and ``import-itto`` to ``app``."""
+    """Add ``export``, ``import-itto`` and ``import-tapvid`` to ``app``."""
 
     @app.command("export")
     def export_cli(
@@ -169,3 +192,21 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Import an ITTO-layout tree (e.g. the public ITTO release) as a new dataset."""
         import_command(root, dataset)
+
+    @app.command("import-tapvid")
+    def import_tapvid_cli(
+        path: Annotated[
+            Path,
+            typer.Argument(metavar="PKL", help="TAP-Vid pickle {video: {video, points, occluded}}"),
+        ],
+        dataset: Annotated[
+            str | None, typer.Option("--dataset", "-d", help="new dataset (default: PKL's stem)")
+        ] = None,
+        fps: Annotated[
+            float | None,
+            typer.Option("--fps", help="frame rate of every video (TAP-Vid stores none)"),
+        ] = None,
+    ) -> None:
+        """Import a TAP-Vid pickle (e.g. tapvid_davis.pkl) as a new dataset: each track is
+        queried at its first visible frame, kind manual, phase 2."""
+        import_tapvid_command(path, dataset, fps)

@@ -11,7 +11,8 @@ public files are expert-refined tracks, which is what phase 2 produces. ``masks/
 imported as the video's masks when present.
 
 Everything is checked before anything is written, and it all happens in the caller's
-transaction: a failure stores no row, and the ingest's rollback hooks remove the frames.
+transaction: a failure stores no row, and the ingest's rollback hooks remove the frames. The
+ingest and the rows are written by ``import_store``, which the TAP-Vid importer shares.
 """
 
 from __future__ import annotations
@@ -19,8 +20,7 @@ from __future__ import annotations
 import json
 import logging
 import math
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -36,35 +36,25 @@ from tracklabel.evaluation.itto import (
     load_itto_video,
     sorted_frame_files,
 )
-from tracklabel.export import repository
+from tracklabel.export.import_store import (
+    DEFAULT_PHASE,
+    ImportProgress,
+    ImportResult,
+    ImportTrack,
+    ingest_video,
+    progress_step,
+    store_tracks,
+)
 from tracklabel.export.plan import file_kind
 from tracklabel.media import service as media_service
 from tracklabel.media.decode import FRAME_NAME_RE
-from tracklabel.media.models import Dataset, Video, VideoObject
 from tracklabel.media.storage import MediaStore
 from tracklabel.queries import mask_import
-from tracklabel.queries import repository as query_repository
-from tracklabel.tracks.models import Query, Track, TrackRevision
-from tracklabel.tracks.points import encode_points
 
 log = logging.getLogger(__name__)
 
-DEFAULT_PHASE = 2
 QUERY_KINDS = (*KINDS, "manual")
-# (what, done, total): "frames <video>" or "masks <video>".
-ImportProgress = Callable[[str, int, int | None], None]
-
-
-@dataclass(frozen=True)
-class ImportTrack:
-    kind: str
-    object_label: int | None
-    query_frame: int
-    query_xy: tuple[float, float]
-    phase: int
-    annotators: tuple[str, ...] = ()
-    machine_frames: tuple[int, ...] | None = None
-    source_ids: dict[str, str] = field(default_factory=dict)
+CODE = "invalid_itto"
 
 
 @dataclass(frozen=True)
@@ -77,15 +67,8 @@ class VideoSource:
     tracks: list[ImportTrack]
 
 
-@dataclass
-class ImportResult:
-    dataset: Dataset
-    videos: list[tuple[Video, int]] = field(default_factory=list)  # (video, tracks)
-    warnings: list[str] = field(default_factory=list)
-
-
 def _bad(video: str, message: str) -> InvalidInput:
-    return InvalidInput(f"{video}: {message}", code="invalid_itto")
+    return InvalidInput(f"{video}: {message}", code=CODE)
 
 
 def _read_json(path: Path, video: str) -> dict[str, Any]:
@@ -195,13 +178,13 @@ def _fps(root: Path, video: str, num_frames: int) -> float | None:
 def read_tree(root: Path) -> list[VideoSource]:
     """Validate the whole tree without writing anything; raises InvalidInput naming the problem."""
     if not root.is_dir():
-        raise InvalidInput(f"{root} is not a folder", code="invalid_itto")
+        raise InvalidInput(f"{root} is not a folder", code=CODE)
     try:
         names = list_itto_videos(root)
     except IttoFormatError as exc:
-        raise InvalidInput(str(exc), code="invalid_itto") from exc
+        raise InvalidInput(str(exc), code=CODE) from exc
     if not names:
-        raise InvalidInput(f"{root}/annotations holds no video folders", code="invalid_itto")
+        raise InvalidInput(f"{root}/annotations holds no video folders", code=CODE)
     sources = []
     for name in names:
         frames_dir = root / "frames" / name
@@ -210,7 +193,7 @@ def read_tree(root: Path) -> list[VideoSource]:
         try:
             gt = load_itto_video(root, name)
         except IttoFormatError as exc:
-            raise InvalidInput(str(exc), code="invalid_itto") from exc
+            raise InvalidInput(str(exc), code=CODE) from exc
         count = sum(1 for p in frames_dir.iterdir() if FRAME_NAME_RE.match(p.name))
         if count != gt.num_frames:
             raise _bad(name, f"the .npy files have {gt.num_frames} frames, frames/{name}/ {count}")
@@ -222,74 +205,6 @@ def read_tree(root: Path) -> list[VideoSource]:
             VideoSource(name, frames_dir, masks_dir if has_masks else None, fps, gt, tracks)
         )
     return sources
-
-
-def _objects(session: Session, video: Video, labels: set[int]) -> dict[int, VideoObject]:
-    """Objects by label; labels the masks do not have (or no masks) get a row of their own."""
-    objects = query_repository.objects_by_label(session, video.id)
-    for label in sorted(labels - objects.keys()):
-        obj = VideoObject(video_id=video.id, label=label, name=f"object {label}")
-        session.add(obj)
-        objects[label] = obj
-    session.flush()
-    return objects
-
-
-def _store_tracks(session: Session, video: Video, source: VideoSource) -> None:
-    labels = {t.object_label for t in source.tracks if t.object_label is not None}
-    objects = _objects(session, video, labels)
-    boxes = repository.object_boxes(session, [o.id for o in objects.values()])
-    queries = []
-    for row in source.tracks:
-        obj = objects.get(row.object_label) if row.object_label is not None else None
-        queries.append(
-            Query(
-                video_id=video.id,
-                object_id=obj.id if obj else None,
-                kind=row.kind,
-                frame=row.query_frame,
-                x=row.query_xy[0],
-                y=row.query_xy[1],
-                bbox=boxes.get((obj.id, row.query_frame)) if obj else None,
-                origin="imported",
-            )
-        )
-    session.add_all(queries)
-    session.flush()
-    tracks = [Track(query_id=q.id, video_id=video.id) for q in queries]
-    session.add_all(tracks)
-    session.flush()
-    gt = source.gt
-    revisions = []
-    for k, (track, row) in enumerate(zip(tracks, source.tracks, strict=True)):
-        meta: dict[str, Any] = {
-            "source": "import-itto",
-            "imported_from": {"video": source.name, **row.source_ids},
-            "annotators": list(row.annotators),
-        }
-        if row.machine_frames is not None:
-            meta["machine_frames"] = list(row.machine_frames)
-        revisions.append(
-            TrackRevision(
-                track_id=track.id,
-                phase=row.phase,
-                num_frames=gt.num_frames,
-                points=encode_points(gt.tracks[k], gt.visible[k]),
-                meta=meta,
-            )
-        )
-    session.add_all(revisions)
-    session.flush()
-    for track, revision in zip(tracks, revisions, strict=True):
-        track.head_revision_id = revision.id
-    session.flush()
-
-
-def _step(progress: ImportProgress | None, what: str) -> Callable[[int, int | None], None] | None:
-    if progress is None:
-        return None
-    report = progress
-    return lambda done, total: report(what, done, total)
 
 
 def import_itto(
@@ -305,33 +220,36 @@ def import_itto(
     dataset = media_service.create_dataset(session, dataset_name or root.resolve().name)
     result = ImportResult(dataset)
     for source in sources:
-        ingested = media_service.ingest(
+        gt = source.gt
+        video = ingest_video(
             session,
             store,
-            dataset,
+            result,
             source.frames_dir,
             options,
             name=source.name,
+            size=(gt.width, gt.height),
+            code=CODE,
             fps=source.fps,
-            progress=_step(progress, f"frames {source.name}"),
+            progress=progress,
         )
-        video, gt = ingested.video, source.gt
-        result.warnings += [f"{source.name}: {w}" for w in ingested.warnings]
-        if (video.width, video.height) != (gt.width, gt.height):
-            raise _bad(
-                source.name,
-                f"the annotations are for {gt.width}×{gt.height}, the frames are "
-                f"{video.width}×{video.height}",
-            )
         if source.masks_dir is not None:
             mask_import.import_mask_dir(
                 session,
                 store,
                 video,
                 source.masks_dir,
-                progress=_step(progress, f"masks {source.name}"),
+                progress=progress_step(progress, f"masks {source.name}"),
             )
-        _store_tracks(session, video, source)
+        store_tracks(
+            session,
+            video,
+            source.tracks,
+            gt.tracks,
+            gt.visible,
+            source="import-itto",
+            source_video=source.name,
+        )
         result.videos.append((video, len(source.tracks)))
     log.info(
         "export.itto.imported dataset_id=%s videos=%s tracks=%s",
