@@ -3,9 +3,10 @@
 Builds, in a temporary directory (SQLite + media folder, not timed), 6 synthetic videos of
 100 frames at 640×360 with masks and ~100 tracks each (a phase-1 and a phase-2 revision per
 track), then times: the plan, the ITTO folder, the streamed ITTO zip, the TAP-Vid pickle (written
-through the streaming pipe, as the API does), the CSV, the DB statistics and import-itto of the
-exported folder. For the streamed downloads it also reports the peak traced memory next to the
-size of what was streamed, which shows that neither archive is ever held whole.
+through the streaming pipe, as the API does), the CSV, the DB statistics, import-itto of the
+exported folder and import-tapvid of the exported pickle. For the streamed downloads it also
+reports the peak traced memory next to the size of what was streamed, which shows that neither
+archive is ever held whole.
 Usage: ``.venv/bin/python bench/bench_export.py [--videos 6] [--frames 100]``.
 """
 
@@ -29,6 +30,7 @@ from tracklabel.export import service
 from tracklabel.export.importer import import_itto
 from tracklabel.export.policy import RevisionPolicy
 from tracklabel.export.stats import dataset_stats
+from tracklabel.export.tapvid_import import import_tapvid
 from tracklabel.media import service as media_service
 from tracklabel.media.storage import MediaStore
 from tracklabel.queries import mask_import
@@ -155,6 +157,12 @@ def main() -> None:
                 import_itto(s, store, tmp / "itto", OPTIONS, dataset_name="again")
 
         timed("import-itto of the folder", reimport)
+
+        def reimport_tapvid() -> None:
+            with db.session() as s:
+                import_tapvid(s, store, tmp / "bench_tapvid.pkl", OPTIONS, dataset_name="again-tv")
+
+        timed("import-tapvid of the pickle", reimport_tapvid)
         np.testing.assert_equal(
             np.load(tmp / "itto/annotations/v0/v0_gradient.npy").shape[1], args.frames
         )

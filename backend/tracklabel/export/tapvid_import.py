@@ -259,7 +259,8 @@ def _write_frames(
     total = len(video.frames)
     for t, rgb in enumerate(video.frames):
         bgr = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2BGR)
-        if not cv2.imwrite(str(folder / f"{t}.png"), bgr):
+        # Uncompressed: the PNG is temporary and read back once (compressing cost 40 % of it).
+        if not cv2.imwrite(str(folder / f"{t}.png"), bgr, [cv2.IMWRITE_PNG_COMPRESSION, 0]):
             raise OSError(f"cannot write frame {t} of {video.name} to {folder}")
         if advance is not None:
             advance(t + 1, total)
