@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import datetime as dt
+import sqlite3
+import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 from sqlalchemy import DateTime, Engine, MetaData, create_engine, event
-from sqlalchemy.engine import Dialect
+from sqlalchemy.engine import Dialect, ExceptionContext
 from sqlalchemy.orm import DeclarativeBase, Session, sessionmaker
 from sqlalchemy.types import TypeDecorator
 
@@ -52,10 +55,92 @@ class UTCDateTime(TypeDecorator[dt.datetime]):
         return value.astimezone(dt.UTC)
 
 
+BUSY_TIMEOUT_S = 10.0
+_DML = ("INSERT", "UPDATE", "DELETE", "REPLACE")
+_write_locks: dict[str, threading.Lock] = {}
+_write_locks_guard = threading.Lock()
+
+
+def _write_lock_for(path: str) -> threading.Lock:
+    with _write_locks_guard:
+        return _write_locks.setdefault(path, threading.Lock())
+
+
+class _SQLiteConnection(sqlite3.Connection):
+    """A SQLite connection whose writers queue in this process instead of polling.
+
+    SQLite lets one writer at a time in; the others are told "busy" and its busy handler
+    retries after sleeps that grow to 100 ms. Under load the lock is then often free while
+    every waiter sleeps: at saturation saves stalled for up to a second. So a transaction
+    first takes this process's lock for the file (see ``_before_execute``) when it starts
+    writing, and gives it back as it commits, rolls back or closes: the next writer wakes at
+    once. Writers in other processes still meet SQLite's own lock and busy handler.
+    """
+
+    write_lock: threading.Lock | None = None
+    holds_write_lock = False
+
+    def release_write_lock(self) -> None:
+        if self.holds_write_lock and self.write_lock is not None:
+            self.holds_write_lock = False
+            self.write_lock.release()
+
+    def commit(self) -> None:
+        try:
+            super().commit()
+        finally:
+            self.release_write_lock()
+
+    def rollback(self) -> None:
+        try:
+            super().rollback()
+        finally:
+            self.release_write_lock()
+
+    def close(self) -> None:
+        try:
+            super().close()
+        finally:
+            self.release_write_lock()
+
+
+def _before_execute(
+    conn: Any, cursor: Any, statement: str, params: Any, context: Any, many: bool
+) -> None:
+    raw = cursor.connection
+    if not isinstance(raw, _SQLiteConnection) or raw.holds_write_lock or raw.write_lock is None:
+        return
+    if not statement.lstrip()[:7].upper().startswith(_DML):
+        return  # reads, and DDL (which the driver runs without opening a transaction)
+    if not raw.write_lock.acquire(timeout=BUSY_TIMEOUT_S):
+        raise sqlite3.OperationalError("database is locked (another writer held it too long)")
+    raw.holds_write_lock = True
+
+
+def _after_execute(
+    conn: Any, cursor: Any, statement: str, params: Any, context: Any, many: bool
+) -> None:
+    raw = cursor.connection
+    # A write run in autocommit mode ended its own transaction: nothing will commit it.
+    if isinstance(raw, _SQLiteConnection) and raw.holds_write_lock and not raw.in_transaction:
+        raw.release_write_lock()
+
+
+def _on_error(context: ExceptionContext) -> None:
+    conn = context.connection
+    raw = None if conn is None or conn.invalidated else conn.connection.dbapi_connection
+    if isinstance(raw, _SQLiteConnection) and raw.holds_write_lock and not raw.in_transaction:
+        raw.release_write_lock()
+
+
 def _sqlite_pragmas(dbapi_connection: Any, _record: Any) -> None:
+    if isinstance(dbapi_connection, _SQLiteConnection) and dbapi_connection.write_lock is None:
+        database = dbapi_connection.execute("PRAGMA database_list").fetchone()[2]
+        if database:  # a file, not an in-memory database
+            dbapi_connection.write_lock = _write_lock_for(str(Path(database).resolve()))
     cursor = dbapi_connection.cursor()
     # The busy timeout first: everything after it may wait for another writer.
-    cursor.execute("PRAGMA busy_timeout=10000")
+    cursor.execute(f"PRAGMA busy_timeout={int(BUSY_TIMEOUT_S * 1000)}")
     cursor.execute("PRAGMA foreign_keys=ON")
     cursor.execute("PRAGMA synchronous=NORMAL")
     # WAL is a property of the file; switching needs an exclusive lock, so only do it once.
@@ -70,8 +155,12 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
             # Keep connections open: each new one repeats the pragmas above.
             kwargs.setdefault("pool_size", 32)
             kwargs.setdefault("max_overflow", 512)
-        engine = create_engine(url, connect_args={"check_same_thread": False}, **kwargs)
+        connect_args = {"check_same_thread": False, "factory": _SQLiteConnection}
+        engine = create_engine(url, connect_args=connect_args, **kwargs)
         event.listen(engine, "connect", _sqlite_pragmas)
+        event.listen(engine, "before_cursor_execute", _before_execute)
+        event.listen(engine, "after_cursor_execute", _after_execute)
+        event.listen(engine, "handle_error", _on_error)
         return engine
     if url.startswith("postgresql://"):
         url = "postgresql+psycopg://" + url.removeprefix("postgresql://")

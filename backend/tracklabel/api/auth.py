@@ -47,8 +47,8 @@ def worker_link(
 
 @router.get("/me")
 def me(auth: AuthDep) -> SessionOut:
-    user, auth_session = auth
-    return SessionOut(user=UserOut.model_validate(user), csrf_token=auth_session.csrf_token)
+    user, csrf_token = auth
+    return SessionOut(user=UserOut.model_validate(user), csrf_token=csrf_token)
 
 
 @router.post("/logout", status_code=status.HTTP_204_NO_CONTENT)

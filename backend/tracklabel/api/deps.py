@@ -12,7 +12,7 @@ from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
 from tracklabel.auth import service as auth_service
-from tracklabel.auth.models import AuthSession, Role, User
+from tracklabel.auth.models import Role, User
 from tracklabel.db import Database
 from tracklabel.errors import Forbidden, Unauthorized
 from tracklabel.media.storage import MediaStore
@@ -69,19 +69,20 @@ class Credentials:
         )
 
 
-def authenticate(session: Session, creds: Credentials) -> tuple[User, AuthSession]:
+def authenticate(session: Session, creds: Credentials) -> tuple[User, str]:
+    """The request's user and its session's CSRF token; unsafe methods must present it."""
     resolved = auth_service.resolve_session(session, creds.token) if creds.token else None
     if resolved is None:
         raise Unauthorized("please log in", code="not_authenticated")
-    user, auth = resolved
+    user, csrf_token = resolved
     if creds.method not in SAFE_METHODS and not hmac.compare_digest(
-        creds.csrf.encode(), auth.csrf_token.encode()
+        creds.csrf.encode(), csrf_token.encode()
     ):
         raise Forbidden("missing or wrong CSRF token", code="csrf_failed")
-    return user, auth
+    return user, csrf_token
 
 
-def get_auth(request: Request, session: SessionDep) -> tuple[User, AuthSession]:
+def get_auth(request: Request, session: SessionDep) -> tuple[User, str]:
     return authenticate(session, Credentials.of(request))
 
 
@@ -90,7 +91,7 @@ T = TypeVar("T")
 
 def _run_authenticated(db: Database, creds: Credentials, work: Callable[[Session, User], T]) -> T:
     with db.session() as session:
-        user, _auth = authenticate(session, creds)
+        user, _csrf = authenticate(session, creds)
         return work(session, user)
 
 
@@ -106,7 +107,7 @@ async def in_one_thread(request: Request, work: Callable[[Session, User], T]) ->
     return await run_in_threadpool(_run_authenticated, db, Credentials.of(request), work)
 
 
-AuthDep = Annotated[tuple[User, AuthSession], Depends(get_auth, scope="function")]
+AuthDep = Annotated[tuple[User, str], Depends(get_auth, scope="function")]
 
 
 async def get_current_user(auth: AuthDep) -> User:

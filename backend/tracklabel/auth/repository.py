@@ -33,16 +33,17 @@ def list_users(session: Session, role: Role | None = None) -> list[User]:
 
 # Built once: constructing a statement costs more than running it, and every request runs it.
 _LIVE_SESSION = (
-    select(AuthSession, User)
-    .join(User, User.id == AuthSession.user_id)
+    select(User, AuthSession.csrf_token)
+    .join(AuthSession, User.id == AuthSession.user_id)
     .where(AuthSession.id == bindparam("sid"), AuthSession.expires_at > bindparam("now"))
 )
 
 
 def get_live_session(
     session: Session, session_id: str, now: dt.datetime
-) -> tuple[AuthSession, User] | None:
-    """The session and its user in one round trip (every request does this)."""
+) -> tuple[User, str] | None:
+    """The session's user and CSRF token in one round trip (every request does this, so it
+    loads one entity, not two)."""
     row = session.execute(_LIVE_SESSION, {"sid": session_id, "now": now}).first()
     return (row[0], row[1]) if row is not None else None
 

@@ -100,12 +100,13 @@ def start_session(session: Session, user: User, days: int) -> IssuedSession:
     return IssuedSession(token, auth.csrf_token, user, auth.expires_at)
 
 
-def resolve_session(session: Session, token: str) -> tuple[User, AuthSession] | None:
+def resolve_session(session: Session, token: str) -> tuple[User, str] | None:
+    """The active user behind a live session token, with the session's CSRF token."""
     found = repository.get_live_session(session, tokens.digest(token), utcnow())
     if found is None:
         return None
-    auth, user = found
-    return (user, auth) if user.is_active else None
+    user, csrf_token = found
+    return (user, csrf_token) if user.is_active else None
 
 
 def end_session(session: Session, token: str) -> None:

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import datetime as dt
 from collections.abc import Collection, Sequence
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, cast
 
-from sqlalchemy import and_, bindparam, func, or_, select, true
+from sqlalchemy import Table, and_, bindparam, func, or_, select, true
 from sqlalchemy.orm import Session
 from sqlalchemy.sql.dml import ReturningInsert
 
@@ -172,16 +173,46 @@ def lease_parts(
     return None if row is None else (row[0], row[1], row[2], row[3], row[4], row[5])
 
 
+@dataclass(frozen=True)
+class SaveTarget:
+    """What an answer save needs of its assignment."""
+
+    lease: Lease
+    frames: list[int]
+    slots: int
+    width: int
+    height: int
+    lease_seconds: int
+
+
+_SAVE_TARGET = (
+    select(Lease, Task.frames, Task.slots, Video.width, Video.height, Campaign.lease_seconds)
+    .join(Task, Task.id == Lease.task_id)
+    .join(Track, Track.id == Task.track_id)
+    .join(Video, Video.id == Track.video_id)
+    .join(Campaign, Campaign.id == Task.campaign_id)
+    .where(Lease.id == bindparam("lease_id"))
+)
+
+
+def save_target(session: Session, lease_id: int) -> SaveTarget | None:
+    """The lease and the few columns a save checks, in one round trip, loading one entity."""
+    row = session.execute(_SAVE_TARGET, {"lease_id": lease_id}).first()
+    return None if row is None else SaveTarget(*row)
+
+
 def _insert_ignoring_known_keys(dialect: str) -> ReturningInsert[Any]:
+    # On the table, not the mapped class: the ORM's bulk-insert path cost more than the insert.
+    table = cast(Table, Phase1Answer.__table__)
     if dialect == "postgresql":
         from sqlalchemy.dialects.postgresql import insert as pg_insert
 
-        pg = pg_insert(Phase1Answer).on_conflict_do_nothing(index_elements=["idempotency_key"])
-        return pg.returning(Phase1Answer.idempotency_key)
+        pg = pg_insert(table).on_conflict_do_nothing(index_elements=["idempotency_key"])
+        return pg.returning(table.c.idempotency_key)
     from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 
-    lite = sqlite_insert(Phase1Answer).on_conflict_do_nothing(index_elements=["idempotency_key"])
-    return lite.returning(Phase1Answer.idempotency_key)
+    lite = sqlite_insert(table).on_conflict_do_nothing(index_elements=["idempotency_key"])
+    return lite.returning(table.c.idempotency_key)
 
 
 _INSERTS: dict[str, ReturningInsert[Any]] = {}

@@ -68,7 +68,7 @@ def _claim(session: Session, campaign_id: int, user_id: int) -> int | None:
     for lease in repository.expired_unsubmitted_leases(session, user_id, campaign_id, now):
         task = repository.lock_task(session, lease.task_id)
         if task is not None and repository.live_lease_count(session, task.id, now) < task.slots:
-            _extend(lease, campaign, now)
+            _extend(lease, campaign.lease_seconds, now)
             lease.released_at = None
             return lease.id
     if campaign.status != "active":
@@ -102,9 +102,9 @@ def _new_lease(
     return lease.id
 
 
-def _extend(lease: Lease, campaign: Campaign, now: dt.datetime) -> None:
+def _extend(lease: Lease, lease_seconds: int, now: dt.datetime) -> None:
     lease.heartbeat_at = now
-    lease.expires_at = now + dt.timedelta(seconds=campaign.lease_seconds)
+    lease.expires_at = now + dt.timedelta(seconds=lease_seconds)
 
 
 @dataclass
@@ -140,19 +140,20 @@ def get_assignment(session: Session, lease_id: int, user: User) -> Assignment:
     return Assignment(p.lease, p.task, p.track, p.query, p.video, p.campaign, answers, n)
 
 
-def _keep_alive(session: Session, lease: Lease, task: Task, campaign: Campaign) -> bool:
-    """Extend a live lease; revive an expired one if its slot is still free."""
+def _keep_alive(session: Session, lease: Lease, slots: int, lease_seconds: int) -> bool:
+    """Extend a live lease; revive an expired one if its task (with ``slots`` places) still
+    has a free place."""
     now = utcnow()
     if lease.submitted_at is not None:
         return False
     if lease.expires_at > now:
         # Saves come every few seconds: only write when half the lease has gone by.
-        if (lease.expires_at - now).total_seconds() < campaign.lease_seconds / 2:
-            _extend(lease, campaign, now)
+        if (lease.expires_at - now).total_seconds() < lease_seconds / 2:
+            _extend(lease, lease_seconds, now)
         return True
-    locked = repository.lock_task(session, task.id)
-    if locked is not None and repository.live_lease_count(session, task.id, now) < task.slots:
-        _extend(lease, campaign, now)
+    locked = repository.lock_task(session, lease.task_id)
+    if locked is not None and repository.live_lease_count(session, lease.task_id, now) < slots:
+        _extend(lease, lease_seconds, now)
         return True
     return False
 
@@ -163,8 +164,8 @@ def heartbeat(session: Session, lease_id: int, user: User) -> Lease:
     if lease.submitted_at is not None:
         raise Conflict("this segment is submitted", code="submitted")
     if lease.expires_at > utcnow():
-        _extend(lease, p.campaign, utcnow())
-    elif not _keep_alive(session, lease, p.task, p.campaign):
+        _extend(lease, p.campaign.lease_seconds, utcnow())
+    elif not _keep_alive(session, lease, p.task.slots, p.campaign.lease_seconds):
         raise Conflict(
             "your time for this segment ran out and it was given to someone else",
             code="lease_expired",
@@ -195,7 +196,7 @@ class SaveResult:
     lease_active: bool
 
 
-def _validate(item: AnswerIn, frames: set[int], video: Video) -> None:
+def _validate(item: AnswerIn, frames: set[int], width: int, height: int) -> None:
     if not 8 <= len(item.idempotency_key) <= 64 or not item.idempotency_key.isprintable():
         raise InvalidInput("each answer needs an idempotency key of 8 to 64 characters")
     if item.frame not in frames:
@@ -204,7 +205,7 @@ def _validate(item: AnswerIn, frames: set[int], video: Video) -> None:
         x, y = item.x, item.y
         if x is None or y is None or not (math.isfinite(x) and math.isfinite(y)):
             raise InvalidInput(f"frame {item.frame}: a visible point needs x and y")
-        if not (0 <= x < video.width and 0 <= y < video.height):
+        if not (0 <= x < width and 0 <= y < height):
             raise InvalidInput(f"frame {item.frame}: ({x}, {y}) is outside the frame")
     if item.duration_ms is not None and not 0 <= item.duration_ms <= 86_400_000:
         raise InvalidInput("duration_ms must be between 0 and one day")
@@ -218,15 +219,20 @@ def save_answers(
     Answers on a lease that ran out are still stored (nothing typed is lost); they count once
     the lease is revived and submitted.
     """
-    p = _own(session, lease_id, user)
-    lease = p.lease
+    # Not _own(): saves are the hottest request, and need only a few columns besides the lease.
+    target = repository.save_target(session, lease_id)
+    if target is None:
+        raise NotFound(f"assignment {lease_id} does not exist")
+    lease = target.lease
+    if lease.user_id != user.id:
+        raise Forbidden("this assignment belongs to someone else")
     if lease.submitted_at is not None:
         raise Conflict("this segment is submitted and can no longer change", code="submitted")
     if not 1 <= len(items) <= 500:
         raise InvalidInput("send between 1 and 500 answers at a time")
-    frames = set(p.task.frames)
+    frames = set(target.frames)
     for item in items:
-        _validate(item, frames, p.video)
+        _validate(item, frames, target.width, target.height)
     keys = [i.idempotency_key for i in items]
     if len(set(keys)) != len(keys):
         raise InvalidInput("idempotency keys repeat within one request")
@@ -235,7 +241,7 @@ def save_answers(
         {
             "idempotency_key": i.idempotency_key,
             "lease_id": lease.id,
-            "task_id": p.task.id,
+            "task_id": lease.task_id,
             "user_id": user.id,
             "frame": i.frame,
             "visible": i.visible,
@@ -255,7 +261,7 @@ def save_answers(
             if stored[key].lease_id != lease.id:
                 raise Conflict(f"idempotency key {key!r} was used for another assignment")
         saved = [SavedAnswer(k, stored[k].frame) for k in keys]
-    active = _keep_alive(session, lease, p.task, p.campaign)
+    active = _keep_alive(session, lease, target.slots, target.lease_seconds)
     session.flush()
     log.debug("phase1.label.saved lease_id=%s n=%s new=%s", lease.id, len(items), len(inserted))
     return SaveResult(saved, active)
@@ -287,7 +293,7 @@ def submit(session: Session, lease_id: int, user: User) -> SubmitResult:
             f"{len(missing)} frames have no answer yet (first: frame {missing[0]})",
             code="incomplete",
         )
-    if not _keep_alive(session, lease, task, campaign):
+    if not _keep_alive(session, lease, task.slots, campaign.lease_seconds):
         raise Conflict(
             "your time for this segment ran out and it was given to someone else",
             code="lease_expired",
