@@ -12,6 +12,7 @@ from fastapi.testclient import TestClient
 from sqlalchemy import func, select, update
 
 from tests import factories
+from tracklabel.auth.models import User
 from tracklabel.db import Database, utcnow
 from tracklabel.media.storage import MediaStore
 from tracklabel.tasks.models import Lease, Phase1Answer
@@ -234,6 +235,39 @@ def test_workers_cannot_touch_each_others_assignments(
     assert r.status_code == 403
     assert b.get("/api/phase1/assignments/99999").status_code == 404
     assert a.get("/api/campaigns").status_code == 403  # admin pages are not for workers
+
+
+def test_a_save_checks_session_csrf_account_and_assignment(
+    admin_client: TestClient, video_with_tracks: tuple[int, list[int]], db: Database
+) -> None:
+    # Saves look up the session and the assignment in one query (phase1.repository.
+    # save_context); every refusal of the general path must still happen, and store nothing.
+    vid, _ = video_with_tracks
+    camp = make_campaign(admin_client, vid)
+    w = worker(admin_client.app, camp["link"], "W1")
+    a = next_(w).json()
+    path = f"/api/phase1/assignments/{a['id']}/answers"
+    body = {"answers": [answer(a["frames"][0])]}
+
+    anonymous = TestClient(admin_client.app)
+    r = anonymous.post(path, json=body)
+    assert r.status_code == 401 and r.json()["error"] == "not_authenticated"
+    r = w.post(path, json=body, headers={"X-CSRF-Token": "wrong"})
+    assert r.status_code == 403 and r.json()["error"] == "csrf_failed"
+    r = w.post("/api/phase1/assignments/99999/answers", json=body)
+    assert r.status_code == 404 and "99999" in r.json()["detail"]
+    with db.session() as s:
+        assert s.scalar(select(func.count(Phase1Answer.id))) == 0
+        lease = s.get(Lease, a["id"])
+        assert lease is not None
+        user_id = lease.user_id
+    assert w.post(path, json=body).status_code == 200
+    with db.session() as s:
+        s.execute(update(User).where(User.id == user_id).values(is_active=False))
+    r = w.post(path, json={"answers": [answer(a["frames"][1])]})
+    assert r.status_code == 401
+    with db.session() as s:
+        assert s.scalar(select(func.count(Phase1Answer.id))) == 1
 
 
 def test_submitted_segment_is_read_only(

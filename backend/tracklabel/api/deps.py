@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import datetime as dt
 import hmac
 from collections.abc import Awaitable, Callable, Iterator
 from dataclasses import dataclass
@@ -12,8 +13,9 @@ from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
 from tracklabel.auth import service as auth_service
+from tracklabel.auth import tokens
 from tracklabel.auth.models import Role, User
-from tracklabel.db import Database
+from tracklabel.db import Database, utcnow
 from tracklabel.errors import Forbidden, Unauthorized
 from tracklabel.media.storage import MediaStore
 from tracklabel.settings import Settings
@@ -72,6 +74,11 @@ class Credentials:
 def authenticate(session: Session, creds: Credentials) -> tuple[User, str]:
     """The request's user and its session's CSRF token; unsafe methods must present it."""
     resolved = auth_service.resolve_session(session, creds.token) if creds.token else None
+    return check_credentials(resolved, creds)
+
+
+def check_credentials(resolved: tuple[User, str] | None, creds: Credentials) -> tuple[User, str]:
+    """Refuse a request whose session was not found (401) or whose CSRF token is wrong (403)."""
     if resolved is None:
         raise Unauthorized("please log in", code="not_authenticated")
     user, csrf_token = resolved
@@ -87,12 +94,41 @@ def get_auth(request: Request, session: SessionDep) -> tuple[User, str]:
 
 
 T = TypeVar("T")
+P = TypeVar("P")
 
 
 def _run_authenticated(db: Database, creds: Credentials, work: Callable[[Session, User], T]) -> T:
     with db.session() as session:
         user, _csrf = authenticate(session, creds)
         return work(session, user)
+
+
+def _run_with_lookup(
+    db: Database,
+    creds: Credentials,
+    lookup: Callable[[Session, str, dt.datetime], tuple[User, str, P] | None],
+    work: Callable[[Session, User, P], T],
+) -> T:
+    with db.session() as session:
+        found = lookup(session, tokens.digest(creds.token), utcnow()) if creds.token else None
+        resolved = auth_service.active_only(found[:2] if found is not None else None)
+        user, _csrf = check_credentials(resolved, creds)
+        assert found is not None
+        return work(session, user, found[2])
+
+
+async def in_one_thread_with(
+    request: Request,
+    lookup: Callable[[Session, str, dt.datetime], tuple[User, str, P] | None],
+    work: Callable[[Session, User, P], T],
+) -> T:
+    """Like ``in_one_thread``, for the very hottest endpoint (answer saves): ``lookup`` finds
+    the session's user, its CSRF token and what ``work`` needs, in one query built on
+    ``auth.repository.LIVE_SESSION`` (called with the session token's digest and the time);
+    the same checks as ``authenticate`` then apply before ``work`` runs."""
+    db: Database = request.app.state.db
+    creds = Credentials.of(request)
+    return await run_in_threadpool(_run_with_lookup, db, creds, lookup, work)
 
 
 async def in_one_thread(request: Request, work: Callable[[Session, User], T]) -> T:

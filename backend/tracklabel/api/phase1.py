@@ -9,12 +9,19 @@ from pydantic import BaseModel, Field
 from sqlalchemy.orm import Session
 
 from tracklabel.api.auth import set_session_cookie
-from tracklabel.api.deps import CurrentUser, DatabaseDep, SessionDep, SettingsDep, in_one_thread
+from tracklabel.api.deps import (
+    CurrentUser,
+    DatabaseDep,
+    SessionDep,
+    SettingsDep,
+    in_one_thread,
+    in_one_thread_with,
+)
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import SessionOut
 from tracklabel.auth import service as auth_service
 from tracklabel.auth.models import User
-from tracklabel.phase1 import campaigns, service
+from tracklabel.phase1 import campaigns, repository, service
 
 router = APIRouter(prefix="/api/phase1", tags=["phase1"], route_class=TransactionalRoute)
 
@@ -194,8 +201,13 @@ async def save_answers(lease_id: int, body: AnswersIn, request: Request) -> Save
     """Idempotent: resending an answer with the same key stores nothing new."""
     items = [service.AnswerIn(**a.model_dump()) for a in body.answers]
 
-    def work(session: Session, user: User) -> SaveOut:
-        result = service.save_answers(session, lease_id, user, items)
+    def lookup(
+        session: Session, session_id: str, now: dt.datetime
+    ) -> tuple[User, str, repository.SaveTarget | None] | None:
+        return repository.save_context(session, session_id, now, lease_id)
+
+    def work(session: Session, user: User, target: repository.SaveTarget | None) -> SaveOut:
+        result = service.save_answers(session, lease_id, user, items, target)
         return SaveOut(
             saved=[
                 SavedOut(idempotency_key=a.idempotency_key, frame=a.frame) for a in result.saved
@@ -203,7 +215,7 @@ async def save_answers(lease_id: int, body: AnswersIn, request: Request) -> Save
             lease_active=result.lease_active,
         )
 
-    return await in_one_thread(request, work)
+    return await in_one_thread_with(request, lookup, work)
 
 
 @router.post("/assignments/{lease_id}/submit")

@@ -32,7 +32,9 @@ def list_users(session: Session, role: Role | None = None) -> list[User]:
 
 
 # Built once: constructing a statement costs more than running it, and every request runs it.
-_LIVE_SESSION = (
+# Columns: the User, then the session's CSRF token; parameters :sid and :now. Other lookups
+# that every request of a kind makes join onto it (phase1.repository.save_context).
+LIVE_SESSION = (
     select(User, AuthSession.csrf_token)
     .join(AuthSession, User.id == AuthSession.user_id)
     .where(AuthSession.id == bindparam("sid"), AuthSession.expires_at > bindparam("now"))
@@ -44,7 +46,7 @@ def get_live_session(
 ) -> tuple[User, str] | None:
     """The session's user and CSRF token in one round trip (every request does this, so it
     loads one entity, not two)."""
-    row = session.execute(_LIVE_SESSION, {"sid": session_id, "now": now}).first()
+    row = session.execute(LIVE_SESSION, {"sid": session_id, "now": now}).first()
     return (row[0], row[1]) if row is not None else None
 
 

@@ -102,11 +102,12 @@ def start_session(session: Session, user: User, days: int) -> IssuedSession:
 
 def resolve_session(session: Session, token: str) -> tuple[User, str] | None:
     """The active user behind a live session token, with the session's CSRF token."""
-    found = repository.get_live_session(session, tokens.digest(token), utcnow())
-    if found is None:
-        return None
-    user, csrf_token = found
-    return (user, csrf_token) if user.is_active else None
+    return active_only(repository.get_live_session(session, tokens.digest(token), utcnow()))
+
+
+def active_only(found: tuple[User, str] | None) -> tuple[User, str] | None:
+    """What a live-session lookup found, unless the account has been disabled since."""
+    return found if found is not None and found[0].is_active else None
 
 
 def end_session(session: Session, token: str) -> None:

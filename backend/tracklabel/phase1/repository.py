@@ -12,6 +12,7 @@ from sqlalchemy.orm import Session
 from sqlalchemy.sql.dml import ReturningInsert
 
 from tracklabel.auth.models import User
+from tracklabel.auth.repository import LIVE_SESSION
 from tracklabel.media.models import Video
 from tracklabel.tasks.models import Campaign, CampaignVideo, Lease, Phase1Answer, Task
 from tracklabel.tracks.models import Query, Track, TrackRevision
@@ -185,20 +186,33 @@ class SaveTarget:
     lease_seconds: int
 
 
-_SAVE_TARGET = (
-    select(Lease, Task.frames, Task.slots, Video.width, Video.height, Campaign.lease_seconds)
-    .join(Task, Task.id == Lease.task_id)
-    .join(Track, Track.id == Task.track_id)
-    .join(Video, Video.id == Track.video_id)
-    .join(Campaign, Campaign.id == Task.campaign_id)
-    .where(Lease.id == bindparam("lease_id"))
+# The live session (auth.repository.LIVE_SESSION) and, outer-joined, the assignment: a save
+# costs one query before its insert.
+_SAVE_CONTEXT = (
+    LIVE_SESSION.add_columns(
+        Lease, Task.frames, Task.slots, Video.width, Video.height, Campaign.lease_seconds
+    )
+    .outerjoin(Lease, Lease.id == bindparam("lease_id"))
+    .outerjoin(Task, Task.id == Lease.task_id)
+    .outerjoin(Track, Track.id == Task.track_id)
+    .outerjoin(Video, Video.id == Track.video_id)
+    .outerjoin(Campaign, Campaign.id == Task.campaign_id)
 )
 
 
-def save_target(session: Session, lease_id: int) -> SaveTarget | None:
-    """The lease and the few columns a save checks, in one round trip, loading one entity."""
-    row = session.execute(_SAVE_TARGET, {"lease_id": lease_id}).first()
-    return None if row is None else SaveTarget(*row)
+def save_context(
+    session: Session, session_id: str, now: dt.datetime, lease_id: int
+) -> tuple[User, str, SaveTarget | None] | None:
+    """The session's user and CSRF token, and the assignment a save goes to (None when it does
+    not exist), in one round trip loading two entities; None when the session is not live."""
+    row = session.execute(
+        _SAVE_CONTEXT, {"sid": session_id, "now": now, "lease_id": lease_id}
+    ).first()
+    if row is None:
+        return None
+    user, csrf_token, lease = row[0], row[1], row[2]
+    target = None if lease is None else SaveTarget(lease, *row[3:])
+    return user, csrf_token, target
 
 
 def _insert_ignoring_known_keys(dialect: str) -> ReturningInsert[Any]:

@@ -212,15 +212,19 @@ def _validate(item: AnswerIn, frames: set[int], width: int, height: int) -> None
 
 
 def save_answers(
-    session: Session, lease_id: int, user: User, items: Sequence[AnswerIn]
+    session: Session,
+    lease_id: int,
+    user: User,
+    items: Sequence[AnswerIn],
+    target: repository.SaveTarget | None,
 ) -> SaveResult:
     """Store answers idempotently: a key seen before returns the stored answer, unchanged.
 
     Answers on a lease that ran out are still stored (nothing typed is lost); they count once
     the lease is revived and submitted.
     """
-    # Not _own(): saves are the hottest request, and need only a few columns besides the lease.
-    target = repository.save_target(session, lease_id)
+    # Not _own(): saves are the hottest request. ``target`` comes with the session lookup
+    # (repository.save_context): the lease and the few columns a save checks.
     if target is None:
         raise NotFound(f"assignment {lease_id} does not exist")
     lease = target.lease
