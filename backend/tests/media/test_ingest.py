@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -246,6 +249,30 @@ def test_cli_truncated_file_warns(cli_env: Settings, tmp_path: Path) -> None:
     n = json.loads(result.stdout)["num_frames"]
     assert 0 < n < 40
     assert f"the header claims 40 frames but {n} decode" in result.stderr
+
+
+def test_cli_warns_once_in_a_real_process(cli_env: Settings, tmp_path: Path) -> None:
+    # In its own process, as a user runs it: no logging is set up there, so a library warning
+    # would also be printed bare by Python's last-resort handler next to the CLI's own line,
+    # and FFmpeg would add its own lines about the damaged file.
+    src = write_video(tmp_path / "cut.avi", 40, 160, 120)
+    truncate(src, 0.6)
+    exe = Path(sys.executable).parent / "tracklabel"
+    # As a user's shell has it (importing tracklabel here has set the FFmpeg level).
+    env = {k: v for k, v in os.environ.items() if k != "OPENCV_FFMPEG_LOGLEVEL"}
+    done = subprocess.run(
+        [str(exe), "ingest", str(src), "--dataset", "real-process"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    output = done.stdout + done.stderr
+    assert output.count("the header claims 40 frames but") == 1, output
+    assert "[mjpeg @" not in output, output  # FFmpeg's own stderr lines
+    assert "warning: cut.avi: the header claims 40 frames" in done.stderr
 
 
 def test_cli_failures_exit_non_zero_and_store_nothing(
