@@ -150,7 +150,7 @@ def main() -> None:
                 return d.chunks
 
             streamed(f"{fmt.value} download", download)
-        timed("DB statistics", lambda: dataset_stats(db.session, store, p))
+        timed("DB statistics", lambda: dataset_stats(db.session, p))
 
         def reimport() -> None:
             with db.session() as s:

@@ -113,7 +113,7 @@ def test_stats_endpoint_is_self_describing(
     assert {"static_share", "motion_buckets", "bor", "frame_to_frame"} <= set(body["definitions"])
     with db.session() as s:
         plan = service.plan_export(s, service.find_dataset(s, "synth"), RevisionPolicy.accepted)
-    expected = json.loads(json.dumps(dataset_stats(db.session, store, plan).to_json_dict()))
+    expected = json.loads(json.dumps(dataset_stats(db.session, plan).to_json_dict()))
     assert body["overall"] == expected
     rows = {v["name"]: v for v in body["videos"]}
     assert rows["alpha"]["has_masks"] and not rows["beta"]["has_masks"]

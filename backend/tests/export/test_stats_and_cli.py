@@ -27,7 +27,7 @@ def test_stats_from_the_database_equal_stats_from_the_export(
     root = service.export_to_path(
         db.session, store, plan, service.ExportFormat.itto, tmp_path / "r"
     )
-    from_db = dataset_stats(db.session, store, plan)
+    from_db = dataset_stats(db.session, plan)
     from_root = stats_from_itto_root(root)
     assert from_db.to_json_dict() == from_root.to_json_dict()
     assert render_stats_markdown(from_db, "synth") == render_stats_markdown(from_root, "synth")

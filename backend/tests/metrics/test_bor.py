@@ -4,8 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from tracklabel.metrics.bor import bounding_boxes, coverage, frame_bor, video_bor
+from tracklabel.metrics.bor import (
+    _boxes_by_sorting,
+    bounding_boxes,
+    boxes_bor,
+    coverage,
+    frame_bor,
+    video_bor,
+)
 
 
 def two_box_mask() -> np.ndarray:
@@ -70,3 +79,51 @@ def test_video_bor_averages_frames_and_occurrences():
     assert none.video_bor is None and none.object_bor is None and none.objects == 0
     with pytest.raises(ValueError):
         frame_bor(np.zeros((2, 2, 3)))
+
+
+def _pixel_bor(boxes: np.ndarray, height: int, width: int) -> tuple[float, list[float]]:
+    """The definition, pixel by pixel: the coverage image and a mask per box."""
+    cov = coverage(boxes, height, width)
+    overlap = cov >= 2
+    per_box = []
+    for y0, x0, y1, x1 in boxes:
+        inside = overlap[y0 : y1 + 1, x0 : x1 + 1]
+        per_box.append(float(inside.sum()) / inside.size)
+    return float(overlap.sum()) / float((cov >= 1).sum()), per_box
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(
+        st.tuples(st.integers(0, 39), st.integers(0, 39), st.integers(0, 39), st.integers(0, 39)),
+        min_size=1,
+        max_size=8,
+    )
+)
+def test_the_grid_equals_the_pixel_definition(corners: list[tuple[int, int, int, int]]) -> None:
+    boxes = np.array(
+        [[min(a, c), min(b, d), max(a, c), max(b, d)] for a, b, c, d in corners], dtype=np.int64
+    )
+    value, objects = boxes_bor(boxes)
+    expected, expected_objects = _pixel_bor(boxes, 40, 40)
+    assert value == pytest.approx(expected, abs=1e-12)
+    assert objects.tolist() == pytest.approx(expected_objects, abs=1e-12)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.integers(1, 30),
+    st.sampled_from([np.uint8, np.uint16, np.int32]),
+    st.integers(0, 2**32 - 1),
+)
+def test_boxes_by_label_equal_boxes_by_sorting(labels: int, dtype: type, seed: int) -> None:
+    # Few labels: one pass per label; many (> 16): the sort. Both must give the same boxes.
+    rng = np.random.default_rng(seed)
+    mask = np.zeros((30, 40), dtype=dtype)
+    for label in rng.choice(np.arange(1, 300), size=labels, replace=False):
+        y, x = rng.integers(0, 30), rng.integers(0, 40)
+        mask[y : y + rng.integers(1, 6), x : x + rng.integers(1, 6)] = label % 250 + 1
+    got_labels, got = bounding_boxes(mask)
+    want_labels, want = _boxes_by_sorting(mask)
+    assert got_labels.tolist() == want_labels.tolist()
+    assert got.tolist() == want.tolist()

@@ -61,8 +61,7 @@ def dataset_stats(
     dataset_id: int,
     _admin: AdminUser,
     session: SessionDep,
-    store: StoreDep,
     revision: RevisionParam = RevisionPolicy.accepted,
 ) -> DatasetStatsOut:
     """The paper's dataset statistics for the whole dataset and per video (METRICS.md)."""
-    return DatasetStatsOut.model_validate(stats_report(session, store, dataset_id, revision))
+    return DatasetStatsOut.model_validate(stats_report(session, dataset_id, revision))

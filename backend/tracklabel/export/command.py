@@ -134,19 +134,18 @@ def dataset_stats_command(
     from tracklabel.export import service
     from tracklabel.export.stats import dataset_stats
     from tracklabel.media import repository as media_repository
-    from tracklabel.media.storage import MediaStore
     from tracklabel.metrics.stats import render_stats_markdown
 
     if fmt not in {"md", "json"}:
         err.print(f"[red]error:[/red] --format must be md or json, got {fmt!r}")
         return EXIT_USAGE
-    with open_db() as (settings, db), domain_errors():
+    with open_db() as (_settings, db), domain_errors():
         with db.session() as session:
             dataset = media_repository.get_dataset_by_name(session, name.strip())
             if dataset is None:
                 raise fail(f"{name!r} is neither an ITTO folder nor a dataset", EXIT_USAGE)
             plan = service.plan_export(session, dataset, revision)
-        stats = dataset_stats(db.session, MediaStore(settings.media_root), plan)
+        stats = dataset_stats(db.session, plan)
     _report_skipped(plan)
     if fmt == "json":
         sys.stdout.write(json.dumps(stats.to_json_dict(), indent=2, allow_nan=False) + "\n")

@@ -7,46 +7,45 @@ those of ``tracklabel stats`` on the exported ITTO folder.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from contextlib import nullcontext
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from sqlalchemy.orm import Session
 
-from tracklabel.export.plan import ExportPlan, SessionFactory, VideoArrays, VideoPlan, iter_arrays
+from tracklabel.export.plan import (
+    ExportPlan,
+    SessionFactory,
+    VideoArrays,
+    VideoInfo,
+    VideoPlan,
+    iter_arrays,
+)
 from tracklabel.export.policy import RevisionPolicy
 from tracklabel.export.service import plan_export
 from tracklabel.media.service import get_dataset
-from tracklabel.media.storage import MediaStore
+from tracklabel.metrics.bor import FrameBoxes
 from tracklabel.metrics.partitions import MOTION_BUCKETS
 from tracklabel.metrics.stats import DatasetStats, VideoTracks, compute_dataset_stats
-from tracklabel.queries.masks import load_mask_png
+from tracklabel.queries import repository as query_repository
 
 
-@dataclass(frozen=True)
-class StoredMasks:
-    """A video's stored masks, read lazily in frame order each time it is iterated (the report
-    goes over them twice: per video and for the whole dataset; one video's masks can be larger
-    than memory)."""
-
-    store: MediaStore
-    storage_key: str
-    num_frames: int
-    width: int
-    height: int
-
-    def __iter__(self) -> Iterator[np.ndarray]:
-        for t in range(self.num_frames):
-            yield load_mask_png(
-                self.store.mask_path(self.storage_key, t), (self.width, self.height)
-            )
+def stored_boxes(session: Session, video: VideoInfo) -> list[FrameBoxes]:
+    """Each frame's object labels and boxes, as stored when the masks were imported (the same
+    boxes the mask files give, without decoding a frame of them)."""
+    by_frame: list[tuple[list[int], list[list[int]]]] = [([], []) for _ in range(video.num_frames)]
+    for frame, label, x0, y0, x1, y1 in query_repository.video_boxes(session, video.id):
+        if 0 <= frame < video.num_frames:
+            by_frame[frame][0].append(label)
+            by_frame[frame][1].append([y0, x0, y1 - 1, x1 - 1])  # bor: inclusive (y, x)
+    return [
+        (np.array(labels, dtype=np.int64), np.array(boxes, dtype=np.int64).reshape(-1, 4))
+        for labels, boxes in by_frame
+    ]
 
 
-def video_tracks(store: MediaStore, video: VideoPlan, arrays: VideoArrays) -> VideoTracks:
+def video_tracks(session: Session, video: VideoPlan, arrays: VideoArrays) -> VideoTracks:
     v = video.video
-    masks = StoredMasks(store, v.storage_key, v.num_frames, v.width, v.height)
     return VideoTracks(
         name=v.name,
         tracks=arrays.xy,
@@ -55,13 +54,18 @@ def video_tracks(store: MediaStore, video: VideoPlan, arrays: VideoArrays) -> Vi
         height=v.height,
         kinds=[t.kind for t in video.tracks],
         object_ids=[t.object_label for t in video.tracks],
-        masks=masks if v.has_masks else None,
+        boxes=stored_boxes(session, v) if v.has_masks else None,
     )
 
 
-def dataset_stats(sessions: SessionFactory, store: MediaStore, plan: ExportPlan) -> DatasetStats:
+def _with_boxes(sessions: SessionFactory, video: VideoPlan, arrays: VideoArrays) -> VideoTracks:
+    with sessions() as session:
+        return video_tracks(session, video, arrays)
+
+
+def dataset_stats(sessions: SessionFactory, plan: ExportPlan) -> DatasetStats:
     return compute_dataset_stats(
-        video_tracks(store, video, arrays) for video, arrays in iter_arrays(sessions, plan)
+        _with_boxes(sessions, video, arrays) for video, arrays in iter_arrays(sessions, plan)
     )
 
 
@@ -83,15 +87,13 @@ DEFINITIONS = {
 }
 
 
-def stats_report(
-    session: Session, store: MediaStore, dataset_id: int, policy: RevisionPolicy
-) -> dict[str, Any]:
+def stats_report(session: Session, dataset_id: int, policy: RevisionPolicy) -> dict[str, Any]:
     """The whole dataset and each video, with the definitions, for the admin page's charts."""
     plan = plan_export(session, get_dataset(session, dataset_id), policy)
     rows: list[dict[str, Any]] = []
     tracks: list[VideoTracks] = []
     for video, arrays in iter_arrays(lambda: nullcontext(session), plan):
-        vt = video_tracks(store, video, arrays)
+        vt = video_tracks(session, video, arrays)
         tracks.append(vt)
         v = video.video
         rows.append(

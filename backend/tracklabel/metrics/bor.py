@@ -7,8 +7,11 @@ axis-aligned bounding box of object i's pixels, taken as a set of pixels (inclus
   pixels under at least one;
 - object BOR_i = |⋃_{j≠i} B_i ∩ B_j| / |B_i|: the share of B_i that some other box also covers.
 
-Both come from one coverage-count image (a 2-D difference array), so the cost per frame is a few
-passes over the image whatever the number of objects.
+Both depend on the boxes only, so they are computed on the grid the boxes' edges cut the frame
+into (at most 2K × 2K cells for K boxes, each cell with its area and the number of boxes over
+it): the cost per frame is that of finding the boxes, not a pass over a coverage image.
+``coverage`` (the per-pixel count) is kept as the plain statement of the definition the tests
+check the grid against.
 """
 
 from __future__ import annotations
@@ -21,15 +24,34 @@ from numpy.typing import ArrayLike
 
 from tracklabel.metrics.tapvid import FloatArray, IntArray
 
+FEW_LABELS = 16  # up to this many objects, one comparison pass per object beats a sort
+
 
 def bounding_boxes(mask: ArrayLike) -> tuple[IntArray, IntArray]:
     """Labels present (sorted) and their boxes ``[K, 4]`` as (y0, x0, y1, x1), inclusive."""
     m = np.asarray(mask)
     if m.ndim != 2:
         raise ValueError(f"a mask must be [H, W], got shape {m.shape}")
+    if m.dtype.kind == "u" and m.dtype.itemsize <= 2:  # PNG masks: 8 or 16 bits
+        present = np.flatnonzero(np.bincount(m.ravel()))
+    else:
+        present = np.unique(m)
+    labels = present[present != 0].astype(np.int64)
+    if len(labels) == 0:
+        return labels, np.zeros((0, 4), dtype=np.int64)
+    if len(labels) > FEW_LABELS:
+        return _boxes_by_sorting(m)
+    boxes = np.empty((len(labels), 4), dtype=np.int64)
+    for i, label in enumerate(labels):
+        hit = m == label
+        rows = np.flatnonzero(hit.any(axis=1))
+        cols = np.flatnonzero(hit.any(axis=0))
+        boxes[i] = rows[0], cols[0], rows[-1], cols[-1]
+    return labels, boxes
+
+
+def _boxes_by_sorting(m: np.ndarray) -> tuple[IntArray, IntArray]:
     ys, xs = np.nonzero(m)
-    if len(ys) == 0:
-        return np.zeros(0, dtype=np.int64), np.zeros((0, 4), dtype=np.int64)
     labels, index = np.unique(m[ys, xs], return_inverse=True)
     k = len(labels)
     boxes = np.empty((k, 4), dtype=np.int64)
@@ -63,21 +85,37 @@ class FrameBor:
     object_bor: FloatArray  # one value per label
 
 
+def boxes_bor(boxes: IntArray) -> tuple[float, FloatArray]:
+    """Frame BOR and the object BORs of ``[K, 4]`` boxes (y0, x0, y1, x1 inclusive), K ≥ 1."""
+    y0, x0, y1, x1 = boxes[:, 0], boxes[:, 1], boxes[:, 2] + 1, boxes[:, 3] + 1
+    ys = np.unique(np.concatenate([y0, y1]))
+    xs = np.unique(np.concatenate([x0, x1]))
+    iy0, iy1 = np.searchsorted(ys, y0), np.searchsorted(ys, y1)
+    ix0, ix1 = np.searchsorted(xs, x0), np.searchsorted(xs, x1)
+    diff = np.zeros((len(ys), len(xs)), dtype=np.int64)
+    np.add.at(diff, (iy0, ix0), 1)
+    np.add.at(diff, (iy0, ix1), -1)
+    np.add.at(diff, (iy1, ix0), -1)
+    np.add.at(diff, (iy1, ix1), 1)
+    cells = diff.cumsum(axis=0).cumsum(axis=1)[:-1, :-1]  # boxes over each grid cell
+    area = np.diff(ys)[:, None] * np.diff(xs)[None, :]
+    overlap_area = np.where(cells >= 2, area, 0)
+    union = int(area[cells >= 1].sum())
+    # Integral of the overlap area over the grid: the overlap inside any box in O(1).
+    integral = np.zeros((len(ys), len(xs)), dtype=np.int64)
+    integral[1:, 1:] = overlap_area.cumsum(axis=0).cumsum(axis=1)
+    inside = integral[iy1, ix1] - integral[iy0, ix1] - integral[iy1, ix0] + integral[iy0, ix0]
+    box_area = (y1 - y0) * (x1 - x0)
+    return int(overlap_area.sum()) / union, inside / box_area
+
+
 def frame_bor(mask: ArrayLike) -> FrameBor:
     m = np.asarray(mask)
     labels, boxes = bounding_boxes(m)
     if len(labels) == 0:
         return FrameBor(labels, None, np.zeros(0))
-    cov = coverage(boxes, m.shape[0], m.shape[1])
-    overlap = cov >= 2
-    union = int(np.count_nonzero(cov))
-    # Integral image of the overlap: sum over any box in O(1).
-    integral = np.zeros((m.shape[0] + 1, m.shape[1] + 1), dtype=np.int64)
-    integral[1:, 1:] = overlap.cumsum(axis=0).cumsum(axis=1)
-    y0, x0, y1, x1 = boxes[:, 0], boxes[:, 1], boxes[:, 2] + 1, boxes[:, 3] + 1
-    inside = integral[y1, x1] - integral[y0, x1] - integral[y1, x0] + integral[y0, x0]
-    area = (y1 - y0) * (x1 - x0)
-    return FrameBor(labels, int(np.count_nonzero(overlap)) / union, inside / area)
+    value, objects = boxes_bor(boxes)
+    return FrameBor(labels, value, objects)
 
 
 @dataclass(frozen=True)
@@ -91,20 +129,30 @@ class VideoBor:
     frames: int
 
 
+FrameBoxes = tuple[IntArray, IntArray]  # a frame's labels (sorted) and their boxes, as above
+
+
 def video_bor(masks: Iterable[ArrayLike]) -> VideoBor:
+    return video_bor_of_boxes(bounding_boxes(mask) for mask in masks)
+
+
+def video_bor_of_boxes(per_frame: Iterable[FrameBoxes]) -> VideoBor:
+    """``video_bor`` from each frame's boxes (e.g. those stored when the masks were imported)."""
     frame_values: list[float] = []
     object_sum = 0.0
     object_count = 0
     labels: set[int] = set()
     frames = 0
-    for mask in masks:
+    for frame_labels, boxes in per_frame:
+        n_objects = len(frame_labels)
         frames += 1
-        fb = frame_bor(mask)
-        labels.update(int(v) for v in fb.labels)
-        if fb.frame_bor is not None:
-            frame_values.append(fb.frame_bor)
-        object_sum += float(fb.object_bor.sum())
-        object_count += len(fb.object_bor)
+        if n_objects == 0:
+            continue
+        labels.update(int(v) for v in frame_labels)
+        value, objects = boxes_bor(boxes)
+        frame_values.append(value)
+        object_sum += float(objects.sum())
+        object_count += len(objects)
     return VideoBor(
         video_bor=float(np.mean(frame_values)) if frame_values else None,
         object_bor=object_sum / object_count if object_count else None,

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tracklabel.metrics.bor import video_bor
+from tracklabel.metrics.bor import FrameBoxes, video_bor, video_bor_of_boxes
 from tracklabel.metrics.partitions import (
     MOTION_BUCKETS,
     mean_step_displacement,
@@ -57,6 +57,8 @@ class VideoTracks:
     kinds: Sequence[str] = ()
     object_ids: Sequence[int | None] | ArrayLike | None = None
     masks: Iterable[ArrayLike] | None = None
+    # Instead of masks: each frame's object labels and boxes (bor.FrameBoxes), as stored.
+    boxes: Iterable[FrameBoxes] | None = None
 
 
 @dataclass(frozen=True)
@@ -169,8 +171,12 @@ def compute_dataset_stats(videos: Iterable[VideoTracks]) -> DatasetStats:
         for kind in video.kinds:
             kinds[kind] = kinds.get(kind, 0) + 1
         oid = _object_id_array(video.object_ids, n)
-        if video.masks is not None:
-            vb = video_bor(video.masks)
+        if video.boxes is not None or video.masks is not None:
+            vb = (
+                video_bor_of_boxes(video.boxes)
+                if video.boxes is not None
+                else video_bor(video.masks or ())
+            )
             objects.append(float(vb.objects))
             sources.add("masks")
             if vb.video_bor is not None and vb.object_bor is not None:

@@ -47,6 +47,25 @@ def object_frame_stats(session: Session, object_id: int) -> list[ObjectFrameStat
     )
 
 
+def video_boxes(session: Session, video_id: int) -> list[tuple[int, int, int, int, int, int]]:
+    """Every object's box in every frame of a video, as (frame, label, x0, y0, x1, y1) with x1,
+    y1 end-exclusive, ordered by frame then label (what the statistics' BOR needs)."""
+    rows = session.execute(
+        select(
+            ObjectFrameStat.frame,
+            VideoObject.label,
+            ObjectFrameStat.x0,
+            ObjectFrameStat.y0,
+            ObjectFrameStat.x1,
+            ObjectFrameStat.y1,
+        )
+        .join(VideoObject, VideoObject.id == ObjectFrameStat.object_id)
+        .where(VideoObject.video_id == video_id)
+        .order_by(ObjectFrameStat.frame, VideoObject.label)
+    )
+    return [(f, label, x0, y0, x1, y1) for f, label, x0, y0, x1, y1 in rows]
+
+
 def _labelled() -> ColumnElement[bool]:
     """A query is labelled once its track has any revision or any task (Track is joined)."""
     return or_(
