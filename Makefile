@@ -49,6 +49,7 @@ run: $(VENV)/.installed frontend/node_modules/.installed frontend/dist/index.htm
 	@echo
 	@echo "  Tracklabel: http://$(HOST):$(PORT)"
 	@grep '^admin login' var/.seed-report | sed 's/^/  /'
+	@grep '^worker link: /' var/.seed-report | sed 's|^worker link: |  try phase 1 as a crowd worker: http://$(HOST):$(PORT)|'
 	@echo
 	$(BIN)/tracklabel serve --host $(HOST) --port $(PORT)
 

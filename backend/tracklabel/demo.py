@@ -19,6 +19,8 @@ from tracklabel.db import Database
 from tracklabel.media import repository as media_repository
 from tracklabel.media import service as media_service
 from tracklabel.media.storage import MediaStore
+from tracklabel.phase1 import campaigns as phase1
+from tracklabel.phase1 import repository as phase1_repository
 from tracklabel.queries import mask_import
 from tracklabel.queries import service as query_service
 from tracklabel.queries.sampling import SamplingParams
@@ -27,6 +29,9 @@ from tracklabel.synth import generate, write_synthetic
 
 DEMO_DATASET = "demo"
 DEMO_ADMIN = "admin"
+DEMO_CAMPAIGN = "demo phase 1"
+DEMO_CAMPAIGN_VIDEO = "synth-orbit"
+DEMO_COMPLETION_CODE = "DEMO-THANKS"
 # (name, seed, frames, width, height)
 DEMO_VIDEOS = [("synth-orbit", 1, 96, 640, 360), ("synth-crossing", 2, 72, 512, 384)]
 
@@ -98,4 +103,27 @@ def seed(
                 f"imported, {len(outcome.created)} queries sampled"
             )
     report.extend(_ensure_admin(settings, db))
+    report.append(_ensure_campaign(settings, db))
     return report
+
+
+def _ensure_campaign(settings: Settings, db: Database) -> str:
+    """A phase-1 campaign over one demo video, so a new user can label as a crowd worker at
+    once; returns the line with its link (relative: `make run` puts the server's address in
+    front)."""
+    with db.session() as session:
+        campaign = phase1_repository.get_campaign_by_name(session, DEMO_CAMPAIGN)
+        if campaign is None:
+            dataset = media_service.get_or_create_dataset(session, DEMO_DATASET)
+            video = media_repository.get_video_by_name(session, dataset.id, DEMO_CAMPAIGN_VIDEO)
+            if video is None:
+                return f"demo campaign: not created ({DEMO_CAMPAIGN_VIDEO} is missing)"
+            spec = phase1.CampaignSpec(
+                name=DEMO_CAMPAIGN,
+                video_ids=[video.id],
+                segment_length=24,
+                completion_code=DEMO_COMPLETION_CODE,
+            )
+            campaign = phase1.create_campaign(session, spec, None).campaign
+        token = phase1.campaign_token(settings.secret_key, campaign)
+    return f"worker link: /c/{token}?workerId=demo-worker"
