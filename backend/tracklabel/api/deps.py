@@ -113,7 +113,7 @@ def _run_with_lookup(
         found = lookup(session, tokens.digest(creds.token), utcnow()) if creds.token else None
         resolved = auth_service.active_only(found[:2] if found is not None else None)
         user, _csrf = check_credentials(resolved, creds)
-        assert found is not None
+        assert found is not None  # check_credentials answered 401 otherwise
         return work(session, user, found[2])
 
 
