@@ -131,14 +131,13 @@ def ingest(
         options = media_service.IngestOptions(settings.jpeg_quality, settings.max_upload_bytes)
         for path in paths:
             with db.session() as session, progress_bar() as bar:
-                ds = media_service.get_or_create_dataset(session, dataset)
                 task = bar.add_task(f"ingest {path.name}", total=None)
 
                 def report(done: int, total: int | None, task: TaskID = task) -> None:
                     bar.update(task, completed=done, total=total)
 
-                result = media_service.ingest(
-                    session, store, ds, path, options, name=name, fps=fps, progress=report
+                result = media_service.ingest_into_named(
+                    session, store, dataset, path, options, name=name, fps=fps, progress=report
                 )
             v = result.video
             for warning in result.warnings:

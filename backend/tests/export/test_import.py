@@ -173,3 +173,39 @@ def test_refusals(db: Database, store: MediaStore, tmp_path: Path) -> None:
         import_itto(s, store, root, OPTIONS, dataset_name="taken")
     assert counts(db)[1:] == (0, 0, 0, 0, 0) and media_files(store) == []
     assert issubclass(InvalidInput, DomainError)
+
+
+def test_the_import_writes_nothing_while_it_decodes(
+    db: Database, store: MediaStore, tmp_path: Path
+) -> None:
+    # On SQLite one writer holds the whole file: an import that wrote first and then decoded
+    # for minutes would make every phase-1 save wait. While frames and masks of every video
+    # are being read, another connection must be able to write at once (no busy wait).
+    if not db.url.startswith("sqlite"):
+        pytest.skip("the single-writer lock is SQLite's")
+    import sqlite3
+
+    from sqlalchemy import make_url
+
+    for name in ("a", "b"):
+        write_tree(tmp_path / "itto", name, masks=True)
+    path = make_url(db.url).database
+    assert path is not None
+    seen: list[str] = []
+
+    def progress(what: str, done: int, total: int | None) -> None:
+        if done != 1:
+            return
+        other = sqlite3.connect(path, timeout=0, isolation_level=None)
+        try:
+            other.execute("BEGIN IMMEDIATE")  # fails at once if a writer holds the lock
+            other.execute("ROLLBACK")
+        finally:
+            other.close()
+        seen.append(what)
+
+    with db.session() as s:
+        result = import_itto(s, store, tmp_path / "itto", OPTIONS, progress=progress)
+        assert [v.name for v, _ in result.videos] == ["a", "b"]
+    assert seen == ["frames a", "masks a", "frames b", "masks b"]
+    assert counts(db)[:2] == (1, 2)

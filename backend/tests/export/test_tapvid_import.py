@@ -364,3 +364,36 @@ def test_command(cli_env: None, db: Database, tmp_path: Path) -> None:
         query = select(Video.name, Video.fps).join(Dataset).where(Dataset.name == "imported")
         fps = {name: rate for name, rate in s.execute(query)}
     assert fps == {"cat": 12.0, "dog": 12.0}
+
+
+def test_the_import_writes_nothing_while_it_decodes(
+    db: Database, store: MediaStore, tmp_path: Path
+) -> None:
+    # As test_import.py's ITTO case: while any video is unpacked and decoded, another
+    # connection can take SQLite's write lock at once.
+    if not db.url.startswith("sqlite"):
+        pytest.skip("the single-writer lock is SQLite's")
+    import sqlite3
+
+    from sqlalchemy import make_url
+
+    path = make_url(db.url).database
+    assert path is not None
+    pkl = write_pickle(tmp_path / "two.pkl", {"a": entry(), "b": entry()})
+    seen: list[str] = []
+
+    def progress(what: str, done: int, total: int | None) -> None:
+        if done != 1:
+            return
+        other = sqlite3.connect(path, timeout=0, isolation_level=None)
+        try:
+            other.execute("BEGIN IMMEDIATE")  # fails at once if a writer holds the lock
+            other.execute("ROLLBACK")
+        finally:
+            other.close()
+        seen.append(what)
+
+    with db.session() as s:
+        result = import_tapvid(s, store, pkl, OPTIONS, progress=progress)
+        assert [v.name for v, _ in result.videos] == ["a", "b"]
+    assert seen == ["unpack a", "frames a", "unpack b", "frames b"]

@@ -24,7 +24,10 @@ from tests.videos import (
 )
 from tracklabel import cli
 from tracklabel.db import Database
+from tracklabel.errors import Conflict
+from tracklabel.media import service
 from tracklabel.media.models import Dataset, Video
+from tracklabel.media.storage import MediaStore
 from tracklabel.settings import Settings
 
 
@@ -308,3 +311,42 @@ def test_cli_refuses_an_unmigrated_database(
         assert "tracklabel db upgrade" in result.stderr
     finally:
         get_settings.cache_clear()
+
+
+def test_ingest_into_a_new_dataset_writes_only_after_decoding(
+    db: Database, store: MediaStore, tmp_path: Path
+) -> None:
+    # The CLI's path: the dataset is created, and the video row added, once the frames are
+    # decoded, so on SQLite another writer never waits for the decoding.
+    if not db.url.startswith("sqlite"):
+        pytest.skip("the single-writer lock is SQLite's")
+    import sqlite3
+
+    from sqlalchemy import make_url
+
+    path = make_url(db.url).database
+    assert path is not None
+    src = write_video(tmp_path / "a.avi", 12, 160, 120)
+    checked: list[int] = []
+
+    def progress(done: int, total: int | None) -> None:
+        other = sqlite3.connect(path, timeout=0, isolation_level=None)
+        try:
+            other.execute("BEGIN IMMEDIATE")  # fails at once if a writer holds the lock
+            other.execute("ROLLBACK")
+        finally:
+            other.close()
+        checked.append(done)
+
+    options = service.IngestOptions(90, 10**9)
+    with db.session() as s:
+        result = service.ingest_into_named(s, store, "new-one", src, options, progress=progress)
+        assert result.video.num_frames == 12
+    assert checked and checked[-1] == 12
+    with db.session() as s:
+        assert s.scalar(select(func.count()).select_from(Dataset)) == 1
+    # Into the existing dataset now; the same name again is a conflict before any decoding.
+    with db.session() as s:
+        service.ingest_into_named(s, store, "new-one", src, options, name="second")
+    with db.session() as s, pytest.raises(Conflict):
+        service.ingest_into_named(s, store, "new-one", src, options, name="second")

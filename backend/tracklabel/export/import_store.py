@@ -1,9 +1,11 @@
 """What the importers (ITTO tree in ``importer``, TAP-Vid pickle in ``tapvid_import``) share:
-ingesting one video's frames into the new dataset, and storing one Query, Track and
+staging a video's frames, adding its row to the new dataset, and storing one Query, Track and
 TrackRevision per track in the given order.
 
 Everything happens in the caller's transaction: a later failure stores no row, and the
-ingest's rollback hooks remove the frames.
+staging's rollback hooks remove the frames. The importers stage (decode) everything first and
+write to the database only after: the write transaction is short, so on SQLite, whose single
+writer would otherwise be held for the whole import, phase-1 saves do not wait for it.
 """
 
 from __future__ import annotations
@@ -61,10 +63,9 @@ def progress_step(
     return lambda done, total: report(what, done, total)
 
 
-def ingest_video(
+def stage_video(
     session: Session,
     store: MediaStore,
-    result: ImportResult,
     frames_dir: Path,
     options: media_service.IngestOptions,
     *,
@@ -74,13 +75,14 @@ def ingest_video(
     fps: float | None = None,
     source_name: str | None = None,
     progress: ImportProgress | None = None,
-) -> Video:
-    """Ingest ``frames_dir`` as the video ``name`` of ``result.dataset``; the frames must be
-    ``size`` (width, height), the size the annotations are for."""
-    ingested = media_service.ingest(
+) -> media_service.StoredFrames:
+    """Decode ``frames_dir`` into the media store as the video ``name``, without writing to the
+    database: an importer stages every video before its first write, so on SQLite no other
+    writer waits while it decodes. The frames must be ``size`` (width, height), the size the
+    annotations are for."""
+    frames = media_service.store_frames(
         session,
         store,
-        result.dataset,
         frames_dir,
         options,
         name=name,
@@ -88,15 +90,23 @@ def ingest_video(
         fps=fps,
         progress=progress_step(progress, f"frames {name}"),
     )
-    video = ingested.video
-    result.warnings += [f"{name}: {w}" for w in ingested.warnings]
-    if (video.width, video.height) != size:
+    d = frames.decoded
+    if (d.width, d.height) != size:
         raise InvalidInput(
             f"{name}: the annotations are for {size[0]}×{size[1]}, the frames are "
-            f"{video.width}×{video.height}",
+            f"{d.width}×{d.height}",
             code=code,
         )
-    return video
+    return frames
+
+
+def add_staged_video(
+    session: Session, result: ImportResult, frames: media_service.StoredFrames
+) -> Video:
+    """The row of a staged video, in ``result.dataset``; its warnings join the result's."""
+    ingested = media_service.add_video(session, result.dataset, frames)
+    result.warnings += [f"{frames.name}: {w}" for w in ingested.warnings]
+    return ingested.video
 
 
 def _objects(session: Session, video: Video, labels: set[int]) -> dict[int, VideoObject]:

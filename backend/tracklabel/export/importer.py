@@ -41,15 +41,18 @@ from tracklabel.export.import_store import (
     ImportProgress,
     ImportResult,
     ImportTrack,
-    ingest_video,
+    add_staged_video,
     progress_step,
+    stage_video,
     store_tracks,
 )
 from tracklabel.export.plan import file_kind
 from tracklabel.media import service as media_service
 from tracklabel.media.decode import FRAME_NAME_RE
+from tracklabel.media.service import StoredFrames
 from tracklabel.media.storage import MediaStore
 from tracklabel.queries import mask_import
+from tracklabel.queries.mask_import import PreparedMasks
 
 log = logging.getLogger(__name__)
 
@@ -217,14 +220,14 @@ def import_itto(
     progress: ImportProgress | None = None,
 ) -> ImportResult:
     sources = read_tree(root)
-    dataset = media_service.create_dataset(session, dataset_name or root.resolve().name)
-    result = ImportResult(dataset)
+    name = media_service.check_new_dataset_name(session, dataset_name or root.resolve().name)
+    # Decode everything first, write to the database after (see import_store).
+    staged: list[tuple[VideoSource, StoredFrames, PreparedMasks | None]] = []
     for source in sources:
         gt = source.gt
-        video = ingest_video(
+        frames = stage_video(
             session,
             store,
-            result,
             source.frames_dir,
             options,
             name=source.name,
@@ -233,14 +236,24 @@ def import_itto(
             fps=source.fps,
             progress=progress,
         )
+        masks = None
         if source.masks_dir is not None:
-            mask_import.import_mask_dir(
+            masks = mask_import.prepare_masks(
                 session,
                 store,
-                video,
+                frames.key,
+                (frames.decoded.num_frames, gt.width, gt.height),
                 source.masks_dir,
                 progress=progress_step(progress, f"masks {source.name}"),
             )
+        staged.append((source, frames, masks))
+    dataset = media_service.create_dataset(session, name)
+    result = ImportResult(dataset)
+    for source, frames, masks in staged:
+        gt = source.gt
+        video = add_staged_video(session, result, frames)
+        if masks is not None:
+            mask_import.apply_masks(session, store, video, masks)
         store_tracks(
             session,
             video,

@@ -55,11 +55,13 @@ from tracklabel.export.import_store import (
     ImportProgress,
     ImportResult,
     ImportTrack,
-    ingest_video,
+    add_staged_video,
     progress_step,
+    stage_video,
     store_tracks,
 )
 from tracklabel.media import service as media_service
+from tracklabel.media.service import StoredFrames
 from tracklabel.media.storage import MediaStore
 
 log = logging.getLogger(__name__)
@@ -279,15 +281,15 @@ def import_tapvid(
     if fps is not None and not 0 < fps <= 1000:
         raise _bad(f"fps must be in (0, 1000], got {fps:g}")
     videos = read_pickle(path)
-    dataset = media_service.create_dataset(session, dataset_name or path.stem)
-    result = ImportResult(dataset)
+    name = media_service.check_new_dataset_name(session, dataset_name or path.stem)
+    # Decode everything first, write to the database after (see import_store).
+    staged: list[tuple[TapVidVideo, StoredFrames]] = []
     for source in videos:
         with tempfile.TemporaryDirectory(prefix="tracklabel-tapvid-") as tmp:
             _write_frames(source, Path(tmp), progress_step(progress, f"unpack {source.name}"))
-            video = ingest_video(
+            frames = stage_video(
                 session,
                 store,
-                result,
                 Path(tmp),
                 options,
                 name=source.name,
@@ -297,6 +299,11 @@ def import_tapvid(
                 source_name=f"{path.name}:{source.name}",
                 progress=progress,
             )
+        staged.append((source, frames))
+    dataset = media_service.create_dataset(session, name)
+    result = ImportResult(dataset)
+    for source, frames in staged:
+        video = add_staged_video(session, result, frames)
         store_tracks(
             session,
             video,

@@ -14,7 +14,7 @@ from tracklabel.auth.models import Role, User
 from tracklabel.db import on_rollback
 from tracklabel.errors import Conflict, Forbidden, InvalidInput, NotFound, PayloadTooLarge
 from tracklabel.media import repository
-from tracklabel.media.decode import DecodeError, Progress, decode_any
+from tracklabel.media.decode import Decoded, DecodeError, Progress, decode_any
 from tracklabel.media.models import Dataset, Video
 from tracklabel.media.storage import MediaStore
 
@@ -42,10 +42,16 @@ def _check_name(name: str, what: str) -> str:
     return name
 
 
-def create_dataset(session: Session, name: str) -> Dataset:
+def check_new_dataset_name(session: Session, name: str) -> str:
+    """The name, stripped, if a new dataset may take it (importers check before decoding)."""
     name = _check_name(name, "dataset")
     if repository.get_dataset_by_name(session, name) is not None:
         raise Conflict(f"a dataset named {name!r} already exists")
+    return name
+
+
+def create_dataset(session: Session, name: str) -> Dataset:
+    name = check_new_dataset_name(session, name)
     dataset = Dataset(name=name)
     session.add(dataset)
     session.flush()
@@ -83,6 +89,16 @@ def default_video_name(source_name: str) -> str:
     return stem or "video"
 
 
+@dataclass
+class StoredFrames:
+    """A decoded video whose frames are in the media store, not yet a row (``add_video``)."""
+
+    key: str
+    name: str
+    source_name: str
+    decoded: Decoded
+
+
 def ingest(
     session: Session,
     store: MediaStore,
@@ -95,10 +111,69 @@ def ingest(
     fps: float | None = None,
     progress: Progress | None = None,
 ) -> IngestResult:
-    """Decode ``source`` into frames and add its video row; on any failure nothing remains.
+    """Decode ``source`` into frames and add its video row; on any failure nothing remains."""
+    video_name = _check_name(name or default_video_name(source_name or source.name), "video")
+    _check_video_name_free(session, dataset, video_name)
+    frames = store_frames(
+        session,
+        store,
+        source,
+        options,
+        name=video_name,
+        source_name=source_name,
+        fps=fps,
+        progress=progress,
+    )
+    return add_video(session, dataset, frames)
 
-    Files are written to a staging directory and published only once decoding succeeded;
-    if the surrounding transaction rolls back, the published frames are removed again.
+
+def ingest_into_named(
+    session: Session,
+    store: MediaStore,
+    dataset_name: str,
+    source: Path,
+    options: IngestOptions,
+    *,
+    name: str | None = None,
+    fps: float | None = None,
+    progress: Progress | None = None,
+) -> IngestResult:
+    """``ingest`` into the dataset called ``dataset_name``, created if new, writing to the
+    database only once the video is decoded (the CLI: on SQLite, nobody waits for its decoding)."""
+    video_name = _check_name(name or default_video_name(source.name), "video")
+    existing = repository.get_dataset_by_name(session, dataset_name.strip())
+    if existing is None:
+        check_new_dataset_name(session, dataset_name)
+    else:
+        _check_video_name_free(session, existing, video_name)
+    frames = store_frames(
+        session, store, source, options, name=video_name, fps=fps, progress=progress
+    )
+    dataset = existing or create_dataset(session, dataset_name)
+    return add_video(session, dataset, frames)
+
+
+def _check_video_name_free(session: Session, dataset: Dataset, video_name: str) -> None:
+    if repository.get_video_by_name(session, dataset.id, video_name) is not None:
+        raise Conflict(f"dataset {dataset.name!r} already has a video named {video_name!r}")
+
+
+def store_frames(
+    session: Session,
+    store: MediaStore,
+    source: Path,
+    options: IngestOptions,
+    *,
+    name: str | None = None,
+    source_name: str | None = None,
+    fps: float | None = None,
+    progress: Progress | None = None,
+) -> StoredFrames:
+    """Decode ``source`` into the media store, writing nothing to the database (importers
+    decode every video before their first write, so that on SQLite no writer waits for them).
+
+    Files are written to a staging directory and published only once decoding succeeded; if
+    ``session``'s transaction rolls back, the published frames are removed again.
     """
     source_name = source_name or source.name
     try:
@@ -116,8 +191,6 @@ def ingest(
     if fps is not None and not (0 < fps <= 1000):
         raise InvalidInput("fps must be between 0 and 1000")
     video_name = _check_name(name or default_video_name(source_name), "video")
-    if repository.get_video_by_name(session, dataset.id, video_name) is not None:
-        raise Conflict(f"dataset {dataset.name!r} already has a video named {video_name!r}")
 
     key, staging = store.new_staging_dir()
     try:
@@ -133,20 +206,27 @@ def ingest(
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
+    session.connection()  # a transaction to roll back, so that the callback below runs
     store.publish(key, staging)
     on_rollback(session, lambda: store.remove_video(key))
+    return StoredFrames(key, video_name, source_name, decoded)
+
+
+def add_video(session: Session, dataset: Dataset, frames: StoredFrames) -> IngestResult:
+    """The row of a video whose frames ``store_frames`` stored."""
+    decoded = frames.decoded
     video = Video(
         dataset_id=dataset.id,
-        name=video_name,
+        name=frames.name,
         source_kind=decoded.source_kind,
-        source_name=source_name[:255],
+        source_name=frames.source_name[:255],
         width=decoded.width,
         height=decoded.height,
         fps=decoded.fps,
         num_frames=decoded.num_frames,
         header_frames=decoded.header_frames,
         sha256=decoded.sha256,
-        storage_key=key,
+        storage_key=frames.key,
     )
     session.add(video)
     session.flush()

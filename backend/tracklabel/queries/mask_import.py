@@ -52,6 +52,16 @@ def _write_normalised(mask: np.ndarray, path: Path) -> None:
         raise InvalidInput("could not write the masks to the media directory")
 
 
+@dataclass
+class PreparedMasks:
+    """Validated masks written to a staging folder next to the frames, with their statistics;
+    nothing in the database yet (``apply_masks``)."""
+
+    staging: Path
+    stats: dict[int, ObjectTrackStats]
+    files: int
+
+
 def import_mask_dir(
     session: Session,
     store: MediaStore,
@@ -62,21 +72,39 @@ def import_mask_dir(
     progress: Progress | None = None,
 ) -> MaskImportResult:
     """Validate every PNG first, then store masks and statistics; on any error nothing changes."""
+    size = (video.num_frames, video.width, video.height)
+    prepared = prepare_masks(session, store, video.storage_key, size, directory, progress=progress)
+    return apply_masks(session, store, video, prepared, moving_threshold=moving_threshold)
+
+
+def prepare_masks(
+    session: Session,
+    store: MediaStore,
+    storage_key: str,
+    size: tuple[int, int, int],
+    directory: Path,
+    *,
+    progress: Progress | None = None,
+) -> PreparedMasks:
+    """Validate and stage the masks of the video stored under ``storage_key`` (``size`` =
+    frames, width, height) without writing to the database; the staging folder goes if
+    ``session``'s transaction rolls back."""
+    num_frames, width, height = size
     try:
-        mask_set = validate_mask_dir(directory, video.num_frames, video.width, video.height)
+        mask_set = validate_mask_dir(directory, num_frames, width, height)
     except MaskError as exc:
         raise InvalidInput(exc.message, code="invalid_masks") from exc
 
-    staging = store.video_dir(video.storage_key) / f"masks.new-{uuid.uuid4().hex[:8]}"
+    staging = store.video_dir(storage_key) / f"masks.new-{uuid.uuid4().hex[:8]}"
     staging.mkdir(parents=True)
     try:
         masks = []
-        for t in range(video.num_frames):
+        for t in range(num_frames):
             mask = mask_set.mask(t)
             _write_normalised(mask, staging / f"{t}.png")
             masks.append(mask)
             if progress is not None:
-                progress(t + 1, video.num_frames)
+                progress(t + 1, num_frames)
         stats = object_stats(masks)
     except MaskError as exc:
         shutil.rmtree(staging, ignore_errors=True)
@@ -84,8 +112,22 @@ def import_mask_dir(
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
-    _swap_in(session, store, video, staging)
-    objects = _store_stats(session, video, stats, moving_threshold)
+    session.connection()  # a transaction to roll back, so that the callback below runs
+    on_rollback(session, lambda: shutil.rmtree(staging, ignore_errors=True))
+    return PreparedMasks(staging, stats, len(mask_set.files))
+
+
+def apply_masks(
+    session: Session,
+    store: MediaStore,
+    video: Video,
+    prepared: PreparedMasks,
+    *,
+    moving_threshold: float = 0.001,
+) -> MaskImportResult:
+    """Put prepared masks in place and store their objects and statistics."""
+    _swap_in(session, store, video, prepared.staging)
+    objects = _store_stats(session, video, prepared.stats, moving_threshold)
     video.masks_imported_at = utcnow()
     session.flush()
     log.info(
@@ -94,7 +136,7 @@ def import_mask_dir(
         len(objects),
         sum(o.is_moving for o in objects),
     )
-    return MaskImportResult(objects, len(mask_set.files))
+    return MaskImportResult(objects, prepared.files)
 
 
 def _swap_in(session: Session, store: MediaStore, video: Video, staging: Path) -> None:
