@@ -29,6 +29,8 @@ test("a new dataset appears, and a duplicate name shows the server's error", asy
   await form.getByLabel("Dataset name").fill(name);
   await form.getByRole("button", { name: "New dataset" }).click();
   await expect(page.getByRole("region", { name, exact: true })).toBeVisible();
+  // The form clears the field once the creation has finished (after the list refreshed).
+  await expect(form.getByLabel("Dataset name")).toHaveValue("");
 
   await form.getByLabel("Dataset name").fill(name);
   const [res] = await Promise.all([

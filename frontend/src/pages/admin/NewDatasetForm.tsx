@@ -10,7 +10,11 @@ export function NewDatasetForm() {
     e.preventDefault();
     const trimmed = name.trim();
     if (!trimmed) return;
-    create.mutate({ name: trimmed }, { onSuccess: () => setName("") });
+    // Clear the field once created, unless the admin has typed another name meanwhile.
+    create.mutate(
+      { name: trimmed },
+      { onSuccess: () => setName((current) => (current.trim() === trimmed ? "" : current)) },
+    );
   };
 
   return (
