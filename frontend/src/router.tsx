@@ -1,16 +1,19 @@
 import { createBrowserRouter } from "react-router";
 import { AppLayout } from "./components/AppLayout";
-import { DatasetPage } from "./pages/dataset/DatasetPage";
-import { StatsPage } from "./pages/dataset/StatsPage";
-import { HomePage } from "./pages/HomePage";
 import { LoginPage } from "./pages/LoginPage";
 import { NotFoundPage } from "./pages/NotFoundPage";
-import { VideoPage } from "./pages/VideoPage";
 import { WorkerEntryPage } from "./pages/WorkerEntryPage";
-import { CampaignPage } from "./pages/campaigns/CampaignPage";
-import { CampaignsPage } from "./pages/campaigns/CampaignsPage";
 import { CampaignEntryPage } from "./pages/phase1/CampaignEntryPage";
 import { WorkPage } from "./pages/phase1/WorkPage";
+
+// The staff pages load on demand: a crowd worker's first visit downloads only the shell and the
+// labelling page (which the phase-1 service worker caches for offline reloads).
+const home = () => import("./pages/HomePage").then((m) => ({ Component: m.HomePage }));
+const video = () => import("./pages/VideoPage").then((m) => ({ Component: m.VideoPage }));
+const campaigns = () => import("./pages/campaigns/CampaignsPage").then((m) => ({ Component: m.CampaignsPage }));
+const campaign = () => import("./pages/campaigns/CampaignPage").then((m) => ({ Component: m.CampaignPage }));
+const dataset = () => import("./pages/dataset/DatasetPage").then((m) => ({ Component: m.DatasetPage }));
+const stats = () => import("./pages/dataset/StatsPage").then((m) => ({ Component: m.StatsPage }));
 
 export const routes = [
   { path: "/login", element: <LoginPage /> },
@@ -21,12 +24,12 @@ export const routes = [
   {
     element: <AppLayout />,
     children: [
-      { index: true, element: <HomePage /> },
-      { path: "videos/:videoId", element: <VideoPage /> },
-      { path: "campaigns", element: <CampaignsPage /> },
-      { path: "campaigns/:campaignId", element: <CampaignPage /> },
-      { path: "datasets/:datasetId", element: <DatasetPage /> },
-      { path: "datasets/:datasetId/stats", element: <StatsPage /> },
+      { index: true, lazy: home },
+      { path: "videos/:videoId", lazy: video },
+      { path: "campaigns", lazy: campaigns },
+      { path: "campaigns/:campaignId", lazy: campaign },
+      { path: "datasets/:datasetId", lazy: dataset },
+      { path: "datasets/:datasetId/stats", lazy: stats },
       { path: "*", element: <NotFoundPage /> },
     ],
   },
