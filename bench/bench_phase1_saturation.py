@@ -25,7 +25,6 @@ import statistics
 import subprocess
 import sys
 import time
-import urllib.request
 import uuid
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -35,7 +34,7 @@ import httpx2 as httpx
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_phase1_save import seed
-from server import ROOT, bench_environment, free_port, percentile, running_server
+from server import ROOT, bench_environment, free_port, percentile, running_server, wait_healthy
 
 HERE = Path(__file__).resolve().parent
 
@@ -147,14 +146,7 @@ def _bare_server(url: str) -> Iterator[int]:
         env=env,
     )
     try:
-        for _ in range(200):
-            try:
-                with urllib.request.urlopen(f"http://127.0.0.1:{port}/healthz", timeout=1):
-                    break
-            except OSError:
-                time.sleep(0.05)
-        else:
-            raise RuntimeError("the bare server did not start")
+        wait_healthy(f"http://127.0.0.1:{port}")
         yield port
     finally:
         proc.terminate()

@@ -49,19 +49,23 @@ def running_server(var: Path, url: str, port: int | None = None) -> Iterator[str
     )
     base = f"http://127.0.0.1:{port}"
     try:
-        for _ in range(200):
-            try:
-                with urllib.request.urlopen(f"{base}/healthz", timeout=1) as r:
-                    if r.status == 200:
-                        break
-            except OSError:
-                time.sleep(0.05)
-        else:
-            raise RuntimeError("the server did not start")
+        wait_healthy(base)
         yield base
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+
+
+def wait_healthy(base: str) -> None:
+    """Wait until ``base``/healthz answers 200 (10 s at most)."""
+    for _ in range(200):
+        try:
+            with urllib.request.urlopen(f"{base}/healthz", timeout=1) as r:
+                if r.status == 200:
+                    return
+        except OSError:
+            time.sleep(0.05)
+    raise RuntimeError(f"the server at {base} did not start")
 
 
 def percentile(values: list[float], q: float) -> float:

@@ -69,3 +69,29 @@ def fresh_database(directory: Path, kind: str | None = None) -> Iterator[str]:
     ctx = fresh_postgres() if kind == "postgres" else fresh_sqlite(directory)
     with ctx as url:
         yield url
+
+
+def sqlite_file_or_skip(url: str) -> str:
+    """The SQLite file behind ``url``; skips the test on Postgres, which has no single writer
+    lock that an import could hold (those tests are about SQLite's)."""
+    import pytest
+    from sqlalchemy import make_url
+
+    if not url.startswith("sqlite"):
+        pytest.skip("SQLite only: PostgreSQL has no database-wide write lock to hold")
+    path = make_url(url).database
+    assert path
+    return path
+
+
+def assert_writable_now(path: str) -> None:
+    """Take SQLite's write lock from a connection of its own, without any busy wait: raises
+    "database is locked" if another connection holds it."""
+    import sqlite3
+
+    other = sqlite3.connect(path, timeout=0, isolation_level=None)
+    try:
+        other.execute("BEGIN IMMEDIATE")
+        other.execute("ROLLBACK")
+    finally:
+        other.close()

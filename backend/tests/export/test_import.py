@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from sqlalchemy import func, select
 
+from tests import dbutil
 from tests.evaluation.itto_tree import write_video
 from tests.videos import frame_image
 from tracklabel.db import Database
@@ -181,27 +182,15 @@ def test_the_import_writes_nothing_while_it_decodes(
     # On SQLite one writer holds the whole file: an import that wrote first and then decoded
     # for minutes would make every phase-1 save wait. While frames and masks of every video
     # are being read, another connection must be able to write at once (no busy wait).
-    if not db.url.startswith("sqlite"):
-        pytest.skip("the single-writer lock is SQLite's")
-    import sqlite3
-
-    from sqlalchemy import make_url
-
+    path = dbutil.sqlite_file_or_skip(db.url)
     for name in ("a", "b"):
         write_tree(tmp_path / "itto", name, masks=True)
-    path = make_url(db.url).database
-    assert path is not None
     seen: list[str] = []
 
     def progress(what: str, done: int, total: int | None) -> None:
         if done != 1:
             return
-        other = sqlite3.connect(path, timeout=0, isolation_level=None)
-        try:
-            other.execute("BEGIN IMMEDIATE")  # fails at once if a writer holds the lock
-            other.execute("ROLLBACK")
-        finally:
-            other.close()
+        dbutil.assert_writable_now(path)
         seen.append(what)
 
     with db.session() as s:

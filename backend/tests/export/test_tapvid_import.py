@@ -16,6 +16,7 @@ import pytest
 from sqlalchemy import select
 from typer.testing import CliRunner
 
+from tests import dbutil
 from tests.export.builder import OPTIONS, BuiltDataset
 from tests.export.test_import import counts, media_files
 from tests.videos import frame_image
@@ -371,26 +372,14 @@ def test_the_import_writes_nothing_while_it_decodes(
 ) -> None:
     # As test_import.py's ITTO case: while any video is unpacked and decoded, another
     # connection can take SQLite's write lock at once.
-    if not db.url.startswith("sqlite"):
-        pytest.skip("the single-writer lock is SQLite's")
-    import sqlite3
-
-    from sqlalchemy import make_url
-
-    path = make_url(db.url).database
-    assert path is not None
+    path = dbutil.sqlite_file_or_skip(db.url)
     pkl = write_pickle(tmp_path / "two.pkl", {"a": entry(), "b": entry()})
     seen: list[str] = []
 
     def progress(what: str, done: int, total: int | None) -> None:
         if done != 1:
             return
-        other = sqlite3.connect(path, timeout=0, isolation_level=None)
-        try:
-            other.execute("BEGIN IMMEDIATE")  # fails at once if a writer holds the lock
-            other.execute("ROLLBACK")
-        finally:
-            other.close()
+        dbutil.assert_writable_now(path)
         seen.append(what)
 
     with db.session() as s:

@@ -15,6 +15,7 @@ from fastapi.testclient import TestClient
 from sqlalchemy import func, select
 from typer.testing import CliRunner
 
+from tests import dbutil
 from tests.videos import (
     claim_frames_in_avi_header,
     frame_image,
@@ -318,24 +319,12 @@ def test_ingest_into_a_new_dataset_writes_only_after_decoding(
 ) -> None:
     # The CLI's path: the dataset is created, and the video row added, once the frames are
     # decoded, so on SQLite another writer never waits for the decoding.
-    if not db.url.startswith("sqlite"):
-        pytest.skip("the single-writer lock is SQLite's")
-    import sqlite3
-
-    from sqlalchemy import make_url
-
-    path = make_url(db.url).database
-    assert path is not None
+    path = dbutil.sqlite_file_or_skip(db.url)
     src = write_video(tmp_path / "a.avi", 12, 160, 120)
     checked: list[int] = []
 
     def progress(done: int, total: int | None) -> None:
-        other = sqlite3.connect(path, timeout=0, isolation_level=None)
-        try:
-            other.execute("BEGIN IMMEDIATE")  # fails at once if a writer holds the lock
-            other.execute("ROLLBACK")
-        finally:
-            other.close()
+        dbutil.assert_writable_now(path)
         checked.append(done)
 
     options = service.IngestOptions(90, 10**9)

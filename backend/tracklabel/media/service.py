@@ -140,17 +140,14 @@ def ingest_into_named(
 ) -> IngestResult:
     """``ingest`` into the dataset called ``dataset_name``, created if new, writing to the
     database only once the video is decoded (the CLI: on SQLite, nobody waits for its decoding)."""
-    video_name = _check_name(name or default_video_name(source.name), "video")
     existing = repository.get_dataset_by_name(session, dataset_name.strip())
-    if existing is None:
-        check_new_dataset_name(session, dataset_name)
-    else:
-        _check_video_name_free(session, existing, video_name)
-    frames = store_frames(
-        session, store, source, options, name=video_name, fps=fps, progress=progress
-    )
-    dataset = existing or create_dataset(session, dataset_name)
-    return add_video(session, dataset, frames)
+    if existing is not None:  # ingest writes only after decoding already
+        return ingest(
+            session, store, existing, source, options, name=name, fps=fps, progress=progress
+        )
+    check_new_dataset_name(session, dataset_name)
+    frames = store_frames(session, store, source, options, name=name, fps=fps, progress=progress)
+    return add_video(session, create_dataset(session, dataset_name), frames)
 
 
 def _check_video_name_free(session: Session, dataset: Dataset, video_name: str) -> None:
