@@ -16,7 +16,7 @@ FRONTEND_SOURCES := $(shell find frontend/src frontend/index.html frontend/vite.
 	frontend/package.json frontend/tsconfig*.json -type f 2>/dev/null)
 
 .PHONY: help run test install lint typecheck test-backend test-sqlite test-postgres \
-	test-frontend e2e bench compose-check clean
+	test-frontend browser e2e bench compose-check clean
 
 help:
 	@echo "make run    install what is missing, migrate, seed the demo and serve on $(HOST):$(PORT)"
@@ -77,15 +77,20 @@ test-backend: test-sqlite test-postgres
 test-frontend: frontend/node_modules/.installed
 	cd frontend && npm test
 
+# The browser the e2e tests run on (CHROMIUM_PATH, a system Chromium, Playwright's own, or
+# `npx playwright install chromium`); without one, a line saying what to install, at once.
+browser: e2e/node_modules/.installed
+	@node e2e/find-chromium.mjs >/dev/null
+
 e2e: install
-	cd e2e && npm test
+	cd e2e && browser="$$(node find-chromium.mjs)" && CHROMIUM_PATH="$$browser" npm test
 
 compose-check:
 	@if docker compose version >/dev/null 2>&1; then docker compose config -q && echo "docker compose config: ok"; \
 	elif command -v docker-compose >/dev/null 2>&1; then docker-compose config -q && echo "docker-compose config: ok"; \
 	else echo "docker compose is not installed here: compose file not checked"; fi
 
-test: install
+test: browser install
 	$(MAKE) lint
 	$(MAKE) test-backend
 	$(MAKE) test-frontend
@@ -94,7 +99,7 @@ test: install
 
 bench: install
 	$(BIN)/python bench/run.py
-	cd e2e && CI=1 npm run bench
+	cd e2e && browser="$$(node find-chromium.mjs)" && CHROMIUM_PATH="$$browser" CI=1 npm run bench
 
 clean:
 	rm -rf $(VENV) frontend/node_modules frontend/dist e2e/node_modules

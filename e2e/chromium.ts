@@ -1,14 +1,16 @@
 import { devices } from "@playwright/test";
+import { findChromium } from "./find-chromium.mjs";
 
 /**
- * Debian's Chromium, as every Playwright run here uses it (browsers cannot be downloaded on
- * this machine). The flags keep it off the network it has no access to.
+ * The Chromium that find-chromium.mjs finds (CHROMIUM_PATH, else a system Chromium, else the
+ * one Playwright downloaded); `make test` runs that lookup first and says what to install when
+ * there is none. The flags keep it off the network it may have no access to.
  */
 export const chromium = {
   ...devices["Desktop Chrome"],
   viewport: { width: 1280, height: 800 },
   launchOptions: {
-    executablePath: process.env.CHROMIUM_PATH ?? "/usr/bin/chromium",
+    executablePath: findChromium(),
     args: [
       "--no-sandbox",
       "--disable-gpu",
