@@ -16,7 +16,7 @@ from tracklabel.auth import service as auth_service
 from tracklabel.auth.models import Role
 from tracklabel.db import Base, Database
 from tracklabel.media.storage import MediaStore
-from tracklabel.settings import Settings
+from tracklabel.settings import Settings, get_settings
 
 ADMIN_PASSWORD = "admin-password-1"
 REFINER_PASSWORD = "refiner-password-1"
@@ -118,3 +118,13 @@ def login(client: TestClient, username: str, password: str) -> str:
 def admin_client(client: TestClient, admin: int) -> TestClient:
     login(client, "admin", ADMIN_PASSWORD)
     return client
+
+
+@pytest.fixture
+def cli_env(settings: Settings, monkeypatch: pytest.MonkeyPatch, db: Database) -> Iterator[None]:
+    """The environment the CLI reads, pointing at the test database and var dir."""
+    monkeypatch.setenv("TRACKLABEL_DATABASE_URL", settings.database_url)
+    monkeypatch.setenv("TRACKLABEL_VAR_DIR", str(settings.var_dir))
+    get_settings.cache_clear()
+    yield
+    get_settings.cache_clear()

@@ -380,6 +380,9 @@ _register_evaluation(app)
 from tracklabel.export.command import register as _register_export  # noqa: E402
 
 _register_export(app)
+from tracklabel.gold.command import register as _register_gold  # noqa: E402
+
+_register_gold(app)
 
 if __name__ == "__main__":  # pragma: no cover
     app(prog_name="tracklabel")

@@ -2,6 +2,7 @@
 
 from tracklabel.auth.models import AuthSession, Role, User
 from tracklabel.db import Base
+from tracklabel.gold.models import GoldTrack, GoldVideo
 from tracklabel.media.models import Dataset, ObjectFrameStat, Video, VideoObject
 from tracklabel.tasks.models import Campaign, CampaignVideo, Lease, Phase1Answer, Task
 from tracklabel.tracks.models import Query, SamplingRun, Track, TrackRevision
@@ -12,6 +13,8 @@ __all__ = [
     "Campaign",
     "CampaignVideo",
     "Dataset",
+    "GoldTrack",
+    "GoldVideo",
     "Lease",
     "ObjectFrameStat",
     "Phase1Answer",

@@ -15,6 +15,7 @@ from tracklabel.api import (
     campaigns,
     datasets,
     exports,
+    gold,
     health,
     phase1,
     queries,
@@ -74,6 +75,7 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
         campaigns.router,
         tracks.router,
         exports.router,
+        gold.router,
     ):
         app.include_router(router)
     install_frontend(app, settings.frontend_dist)

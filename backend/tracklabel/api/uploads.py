@@ -27,6 +27,8 @@ class Upload:
     filename: str
     name: str | None
     fps: float | None
+    # Every text field of the form, stripped (empty ones left out).
+    fields: dict[str, str]
 
 
 def _too_large(limit: int) -> PayloadTooLarge:
@@ -87,7 +89,8 @@ async def receive_upload(
                 out.write(chunk)
         if written == 0:
             raise InvalidInput(f"{filename} is empty", code="not_decodable")
-        yield Upload(target, filename, _text(form.get("name")), _fps(form.get("fps")))
+        fields = {k: t for k, v in form.multi_items() if (t := _text(v)) is not None}
+        yield Upload(target, filename, _text(form.get("name")), _fps(form.get("fps")), fields)
     finally:
         await form.close()
         if target is not None:

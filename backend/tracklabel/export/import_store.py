@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 from sqlalchemy.orm import Session
@@ -61,6 +62,20 @@ def progress_step(
         return None
     report = progress
     return lambda done, total: report(what, done, total)
+
+
+def write_png_frames(
+    frames: NDArray[np.uint8], folder: Path, advance: Callable[[int, int | None], None] | None
+) -> None:
+    """RGB frames [T, H, W, 3] as ``<t>.png`` in ``folder``, for ``stage_video`` to ingest."""
+    total = len(frames)
+    for t, rgb in enumerate(frames):
+        bgr = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2BGR)
+        # Uncompressed: the PNG is temporary and read back once (compressing cost 40 % of it).
+        if not cv2.imwrite(str(folder / f"{t}.png"), bgr, [cv2.IMWRITE_PNG_COMPRESSION, 0]):
+            raise OSError(f"cannot write frame {t} to {folder}")
+        if advance is not None:
+            advance(t + 1, total)
 
 
 def stage_video(
@@ -120,19 +135,10 @@ def _objects(session: Session, video: Video, labels: set[int]) -> dict[int, Vide
     return objects
 
 
-def store_tracks(
-    session: Session,
-    video: Video,
-    rows: list[ImportTrack],
-    xy: NDArray[np.floating],
-    visible: NDArray[np.bool_],
-    *,
-    source: str,
-    source_video: str,
-) -> None:
-    """One Query, Track and head TrackRevision per row of ``rows``, whose points are ``xy``
-    [N, T, 2] (pixels) and ``visible`` [N, T]. The revisions' meta names the importer
-    (``source``) and the video in the imported file (``source_video``)."""
+def store_queries(session: Session, video: Video, rows: list[ImportTrack]) -> list[Track]:
+    """One Query and Track per row of ``rows`` (no revision), in order; objects the masks do
+    not have get a row of their own, and a query on an object gets the object's mask box at
+    its frame."""
     labels = {t.object_label for t in rows if t.object_label is not None}
     objects = _objects(session, video, labels)
     boxes = repository.object_boxes(session, [o.id for o in objects.values()])
@@ -156,6 +162,23 @@ def store_tracks(
     tracks = [Track(query_id=q.id, video_id=video.id) for q in queries]
     session.add_all(tracks)
     session.flush()
+    return tracks
+
+
+def store_tracks(
+    session: Session,
+    video: Video,
+    rows: list[ImportTrack],
+    xy: NDArray[np.floating],
+    visible: NDArray[np.bool_],
+    *,
+    source: str,
+    source_video: str,
+) -> None:
+    """One Query, Track and head TrackRevision per row of ``rows``, whose points are ``xy``
+    [N, T, 2] (pixels) and ``visible`` [N, T]. The revisions' meta names the importer
+    (``source``) and the video in the imported file (``source_video``)."""
+    tracks = store_queries(session, video, rows)
     revisions = []
     for k, (track, row) in enumerate(zip(tracks, rows, strict=True)):
         meta: dict[str, Any] = {

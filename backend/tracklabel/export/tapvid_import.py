@@ -23,11 +23,9 @@ order. TAP-Vid holds less than Tracklabel stores, so:
   frames are refused rather than guessed to be in [0, 1] or [-1, 1]. Visible points must be
   finite and in [0, 1], which catches a pickle written in pixels.
 
-The pickle is read by an unpickler that resolves only numpy's array reconstruction globals
-(arrays, dtypes, ``_codecs.encode`` for latin-1 byte strings of protocol-2 files, and
-``builtins.dict``, which the streaming export calls for its outer dict): a pickle
-naming anything else, e.g. ``os.system``, is refused before it can be called. The whole file is
-loaded in memory, as the TAP-Vid reference code does.
+The pickle is read by the arrays-only unpickler of ``tracklabel.safe_pickle``: a pickle
+naming anything but numpy's array globals, e.g. ``os.system``, is refused before it can be
+called. The whole file is loaded in memory, as the TAP-Vid reference code does.
 
 Everything is checked before anything is written, in the caller's transaction (see
 ``import_store``): a failure stores no row and leaves no frame.
@@ -36,14 +34,10 @@ Everything is checked before anything is written, in the caller's transaction (s
 from __future__ import annotations
 
 import logging
-import pickle
 import tempfile
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
-import cv2
 import numpy as np
 from numpy.typing import NDArray
 from sqlalchemy.orm import Session
@@ -59,10 +53,12 @@ from tracklabel.export.import_store import (
     progress_step,
     stage_video,
     store_tracks,
+    write_png_frames,
 )
 from tracklabel.media import service as media_service
 from tracklabel.media.service import StoredFrames
 from tracklabel.media.storage import MediaStore
+from tracklabel.safe_pickle import load_arrays_only
 
 log = logging.getLogger(__name__)
 
@@ -70,48 +66,6 @@ CODE = "invalid_tapvid"
 KEYS = ("video", "points", "occluded")
 KIND = "manual"
 SOURCE = "import-tapvid"
-
-
-def _latin1(text: object, encoding: object) -> bytes:
-    # Protocol <= 2 stores bytes as _codecs.encode(str, "latin1"); nothing else is needed.
-    if not isinstance(text, str) or encoding not in ("latin1", "latin-1"):
-        raise pickle.UnpicklingError("_codecs.encode is allowed for latin-1 byte strings only")
-    return text.encode("latin-1")
-
-
-def _allowed_globals() -> dict[tuple[str, str], Any]:
-    # Taken from the installed numpy, whichever module path (numpy.core before 2.0,
-    # numpy._core since) the writer's numpy used.
-    sample = np.zeros(1, np.uint8)
-    reconstruct = sample.__reduce__()[0]
-    frombuffer = sample.__reduce_ex__(5)[0]  # what protocol 5 uses
-    allowed: dict[tuple[str, str], Any] = {
-        ("numpy", "ndarray"): np.ndarray,
-        ("numpy", "dtype"): np.dtype,
-        ("_codecs", "encode"): _latin1,
-        # The export streams its outer dict as dict() plus items (tapvid.py).
-        ("builtins", "dict"): dict,
-    }
-    for core in ("numpy.core", "numpy._core"):
-        allowed[(f"{core}.multiarray", "_reconstruct")] = reconstruct
-        allowed[(f"{core}.numeric", "_frombuffer")] = frombuffer
-    return allowed
-
-
-ALLOWED_GLOBALS = _allowed_globals()
-
-
-class _ArraysOnly(pickle.Unpickler):
-    """Every global a pickle names goes through find_class (also copyreg extension codes), so
-    refusing there means no other callable can be reached."""
-
-    def find_class(self, module: str, name: str) -> Any:
-        try:
-            return ALLOWED_GLOBALS[(module, name)]
-        except KeyError:
-            raise pickle.UnpicklingError(
-                f"it refers to {module}.{name}; only numpy arrays are allowed"
-            ) from None
 
 
 @dataclass(frozen=True)
@@ -134,7 +88,7 @@ def _bad(message: str) -> InvalidInput:
 def _load(path: Path) -> object:
     try:
         with path.open("rb") as f:
-            return _ArraysOnly(f).load()
+            return load_arrays_only(f)
     except OSError as exc:
         raise _bad(f"cannot read {path}: {exc.strerror or exc}") from exc
     except Exception as exc:  # a damaged or foreign file fails in many ways inside the unpickler
@@ -255,19 +209,6 @@ def read_pickle(path: Path) -> list[TapVidVideo]:
     return [_video(name, entry) for name, entry in data.items()]
 
 
-def _write_frames(
-    video: TapVidVideo, folder: Path, advance: Callable[[int, int | None], None] | None
-) -> None:
-    total = len(video.frames)
-    for t, rgb in enumerate(video.frames):
-        bgr = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2BGR)
-        # Uncompressed: the PNG is temporary and read back once (compressing cost 40 % of it).
-        if not cv2.imwrite(str(folder / f"{t}.png"), bgr, [cv2.IMWRITE_PNG_COMPRESSION, 0]):
-            raise OSError(f"cannot write frame {t} of {video.name} to {folder}")
-        if advance is not None:
-            advance(t + 1, total)
-
-
 def import_tapvid(
     session: Session,
     store: MediaStore,
@@ -286,7 +227,9 @@ def import_tapvid(
     staged: list[tuple[TapVidVideo, StoredFrames]] = []
     for source in videos:
         with tempfile.TemporaryDirectory(prefix="tracklabel-tapvid-") as tmp:
-            _write_frames(source, Path(tmp), progress_step(progress, f"unpack {source.name}"))
+            write_png_frames(
+                source.frames, Path(tmp), progress_step(progress, f"unpack {source.name}")
+            )
             frames = stage_video(
                 session,
                 store,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import pickle
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -13,6 +12,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from tracklabel.safe_pickle import load_arrays_only
 from tracklabel.synth.generate import GENERATOR_VERSION, SynthVideo
 
 REQUIRED_KEYS = ("video", "target_points", "occluded", "query_points")
@@ -136,13 +136,25 @@ def _validated(data: dict[str, Any], source: Path) -> dict[str, NDArray[Any]]:
         if ids.shape != (n,):
             raise ValueError(f"{source}: point_object_ids must be [{n}], got {ids.shape}")
         out["point_object_ids"] = ids
+    if "segmentations" in data:
+        seg = np.asarray(data["segmentations"])
+        if seg.ndim == 4 and seg.shape[3] == 1:
+            seg = seg[..., 0]
+        if seg.shape != video.shape[:3] or seg.dtype.kind not in "iub":
+            raise ValueError(
+                f"{source}: segmentations must be integer [{num_frames}, H, W] like the video, "
+                f"got {seg.dtype} {seg.shape}"
+            )
+        out["segmentations"] = seg
     return out
 
 
 def load_kubric_npz(path: Path) -> dict[str, NDArray[Any]]:
     """Read Kubric point tracks from an .npz or a pickle of the same dict; video comes back uint8.
 
-    Pickles can run code when loaded: only pass files from a trusted source (an admin's import).
+    Pickles go through the arrays-only unpickler (``tracklabel.safe_pickle``): one that names
+    anything but numpy's array globals raises before anything in it runs. ``segmentations``
+    ([T, H, W] or [T, H, W, 1] object ids), when present, is passed through.
     """
     path = Path(path)
     with path.open("rb") as f:
@@ -152,7 +164,7 @@ def load_kubric_npz(path: Path) -> dict[str, NDArray[Any]]:
             data: dict[str, Any] = {key: npz[key] for key in npz.files}
     else:
         with path.open("rb") as f:
-            loaded = pickle.load(f)
+            loaded = load_arrays_only(f)
         if not isinstance(loaded, dict):
             raise ValueError(f"{path}: expected a pickled dict, got {type(loaded).__name__}")
         data = loaded

@@ -284,6 +284,48 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/gold/import": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Import Gold
+         * @description A Kubric .npz or pickle, or a .zip of a `tracklabel synth` folder or CoTracker
+         *     sequences, into the gold dataset ``dataset`` (created if new); ``size`` (WxH) fits the
+         *     videos to the real videos' frame size.
+         */
+        post: operations["import_gold_api_gold_import_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/gold/videos": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Gold Videos
+         * @description Imported gold videos (not the per-campaign copies workers label).
+         */
+        get: operations["list_gold_videos_api_gold_videos_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/phase1/assignments/{lease_id}": {
         parameters: {
             query?: never;
@@ -996,6 +1038,47 @@ export interface components {
          * @enum {string}
          */
         ExportFormat: "itto" | "tapvid" | "csv";
+        /** GoldImportOut */
+        GoldImportOut: {
+            /** Dataset Id */
+            dataset_id: number;
+            /** Dataset Name */
+            dataset_name: string;
+            /** Videos */
+            videos: components["schemas"]["ImportedVideoOut"][];
+            /** Warnings */
+            warnings: string[];
+        };
+        /** GoldVideoOut */
+        GoldVideoOut: {
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Dataset Id */
+            dataset_id: number;
+            /** Dataset Name */
+            dataset_name: string;
+            /** Fps */
+            fps: number;
+            /** Height */
+            height: number;
+            /** Name */
+            name: string;
+            /** Num Frames */
+            num_frames: number;
+            /** Source Format */
+            source_format: string;
+            /** Source Name */
+            source_name: string;
+            /** Tracks */
+            tracks: number;
+            /** Video Id */
+            video_id: number;
+            /** Width */
+            width: number;
+        };
         /** HTTPValidationError */
         HTTPValidationError: {
             /** Detail */
@@ -1008,6 +1091,21 @@ export interface components {
              * Format: date-time
              */
             expires_at: string;
+        };
+        /** ImportedVideoOut */
+        ImportedVideoOut: {
+            /** Height */
+            height: number;
+            /** Id */
+            id: number;
+            /** Name */
+            name: string;
+            /** Num Frames */
+            num_frames: number;
+            /** Tracks */
+            tracks: number;
+            /** Width */
+            width: number;
         };
         /** IngestOut */
         IngestOut: {
@@ -2040,6 +2138,57 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    import_gold_api_gold_import_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "multipart/form-data": {
+                    dataset?: string;
+                    /** Format: binary */
+                    file: string;
+                    fps?: number;
+                    name?: string;
+                    size?: string;
+                };
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["GoldImportOut"];
+                };
+            };
+        };
+    };
+    list_gold_videos_api_gold_videos_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["GoldVideoOut"][];
                 };
             };
         };

@@ -1,0 +1,85 @@
+"""Queries for gold videos and their ground truth (admin services only)."""
+
+from __future__ import annotations
+
+from collections.abc import Collection
+
+from sqlalchemy import ColumnElement, func, select
+from sqlalchemy.orm import Session
+
+from tracklabel.gold.models import GoldTrack, GoldVideo
+from tracklabel.media.models import Dataset, Video
+from tracklabel.tracks.models import Query, Track
+
+
+def is_gold_video(video_id: ColumnElement[int]) -> ColumnElement[bool]:
+    """A condition: ``video_id`` is a gold video (for other domains' queries)."""
+    return select(GoldVideo.video_id).where(GoldVideo.video_id == video_id).exists()
+
+
+def get_gold_video(session: Session, video_id: int) -> GoldVideo | None:
+    return session.get(GoldVideo, video_id)
+
+
+def gold_videos_by_id(session: Session, video_ids: Collection[int]) -> dict[int, GoldVideo]:
+    if not video_ids:
+        return {}
+    rows = session.scalars(select(GoldVideo).where(GoldVideo.video_id.in_(list(video_ids))))
+    return {g.video_id: g for g in rows}
+
+
+def imported_gold_videos(session: Session) -> list[tuple[GoldVideo, Video, Dataset, int]]:
+    """Imported gold videos (not the campaign copies) with their dataset and track count."""
+    counts = (
+        select(GoldTrack.video_id, func.count(GoldTrack.track_id).label("n"))
+        .group_by(GoldTrack.video_id)
+        .subquery()
+    )
+    rows = session.execute(
+        select(GoldVideo, Video, Dataset, func.coalesce(counts.c.n, 0))
+        .join(Video, Video.id == GoldVideo.video_id)
+        .join(Dataset, Dataset.id == Video.dataset_id)
+        .outerjoin(counts, counts.c.video_id == GoldVideo.video_id)
+        .where(GoldVideo.campaign_id.is_(None))
+        .order_by(Dataset.name, Video.name)
+    )
+    return [(g, v, d, int(n)) for g, v, d, n in rows]
+
+
+def dataset_video_kinds(session: Session, dataset_id: int) -> tuple[int, int]:
+    """(videos, of which gold) in a dataset."""
+    row = session.execute(
+        select(func.count(Video.id), func.count(GoldVideo.video_id))
+        .select_from(Video)
+        .outerjoin(GoldVideo, GoldVideo.video_id == Video.id)
+        .where(Video.dataset_id == dataset_id)
+    ).one()
+    return int(row[0]), int(row[1])
+
+
+def gold_tracks_of_video(session: Session, video_id: int) -> list[tuple[GoldTrack, Track, Query]]:
+    rows = session.execute(
+        select(GoldTrack, Track, Query)
+        .join(Track, Track.id == GoldTrack.track_id)
+        .join(Query, Query.id == Track.query_id)
+        .where(GoldTrack.video_id == video_id)
+        .order_by(Track.id)
+    )
+    return [(g, t, q) for g, t, q in rows]
+
+
+def gold_tracks(session: Session, track_ids: Collection[int]) -> dict[int, GoldTrack]:
+    if not track_ids:
+        return {}
+    rows = session.scalars(select(GoldTrack).where(GoldTrack.track_id.in_(list(track_ids))))
+    return {g.track_id: g for g in rows}
+
+
+def campaign_copies(session: Session, campaign_id: int) -> list[GoldVideo]:
+    return list(
+        session.scalars(
+            select(GoldVideo)
+            .where(GoldVideo.campaign_id == campaign_id)
+            .order_by(GoldVideo.video_id)
+        )
+    )
