@@ -13,3 +13,16 @@ export async function shot(target: Page | Locator, name: string, options: Omit<P
   mkdirSync(dir, { recursive: true });
   await target.screenshot({ ...options, path: path.join(dir, name) });
 }
+
+/**
+ * Screenshots that acceptance tests always take, for a person to open and check: to
+ * $SHOTS_DIR_UX, or e2e/test-results/shots-ux/<port>/ by default (kept after the run).
+ */
+const uxDir =
+  process.env.SHOTS_DIR_UX ??
+  path.join(path.dirname(new URL(import.meta.url).pathname), "..", "test-results", "shots-ux", process.env.TRACKLABEL_E2E_PORT ?? "8765");
+
+export async function uxShot(target: Page | Locator, name: string, options: Omit<PageScreenshotOptions, "path"> = {}) {
+  mkdirSync(uxDir, { recursive: true });
+  await target.screenshot({ ...options, path: path.join(uxDir, name) });
+}

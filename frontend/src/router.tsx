@@ -13,6 +13,7 @@ const video = () => import("./pages/VideoPage").then((m) => ({ Component: m.Vide
 const campaigns = () => import("./pages/campaigns/CampaignsPage").then((m) => ({ Component: m.CampaignsPage }));
 const campaign = () => import("./pages/campaigns/CampaignPage").then((m) => ({ Component: m.CampaignPage }));
 const dataset = () => import("./pages/dataset/DatasetPage").then((m) => ({ Component: m.DatasetPage }));
+const accounts = () => import("./pages/accounts/AccountsPage").then((m) => ({ Component: m.AccountsPage }));
 const stats = () => import("./pages/dataset/StatsPage").then((m) => ({ Component: m.StatsPage }));
 
 export const routes = [
@@ -30,6 +31,7 @@ export const routes = [
       { path: "campaigns/:campaignId", lazy: campaign },
       { path: "datasets/:datasetId", lazy: dataset },
       { path: "datasets/:datasetId/stats", lazy: stats },
+      { path: "accounts", lazy: accounts },
       { path: "*", element: <NotFoundPage /> },
     ],
   },

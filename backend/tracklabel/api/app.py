@@ -20,6 +20,7 @@ from tracklabel.api import (
     phase1,
     queries,
     tracks,
+    users,
     videos,
     workers,
 )
@@ -70,6 +71,7 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
         health.router,
         auth.router,
         workers.router,
+        users.router,
         datasets.router,
         queries.router,
         campaigns.router,

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import datetime as dt
+from collections.abc import Sequence
 
-from sqlalchemy import bindparam, delete, select
+from sqlalchemy import ColumnElement, bindparam, delete, func, or_, select
 from sqlalchemy.orm import Session
 
 from tracklabel.auth.models import AuthSession, Role, User
@@ -56,3 +57,29 @@ def delete_session(session: Session, session_id: str) -> None:
 
 def delete_expired_sessions(session: Session, now: dt.datetime) -> None:
     session.execute(delete(AuthSession).where(AuthSession.expires_at <= now))
+
+
+def delete_user_sessions(session: Session, user_id: int) -> None:
+    session.execute(delete(AuthSession).where(AuthSession.user_id == user_id))
+
+
+def page_users(
+    session: Session, roles: Sequence[Role], search: str | None, offset: int, limit: int
+) -> tuple[list[User], int]:
+    """Users of the given roles, newest first, optionally matching ``search`` (a substring of the
+    username, the display name or the crowd platform's id), and how many match in all."""
+    cond: list[ColumnElement[bool]] = [User.role.in_(list(roles))]
+    if search:
+        pattern = "%" + search.replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_") + "%"
+        cond.append(
+            or_(
+                User.username.ilike(pattern, escape="\\"),
+                User.display_name.ilike(pattern, escape="\\"),
+                User.external_id.ilike(pattern, escape="\\"),
+            )
+        )
+    total = session.scalar(select(func.count(User.id)).where(*cond)) or 0
+    users = session.scalars(
+        select(User).where(*cond).order_by(User.id.desc()).offset(offset).limit(limit)
+    )
+    return list(users), int(total)

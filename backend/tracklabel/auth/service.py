@@ -71,6 +71,17 @@ def set_password(session: Session, user: User, password: str) -> None:
     session.flush()
 
 
+def set_user_active(session: Session, user: User, active: bool) -> None:
+    """Enable or disable an account. Disabling ends every session of the account at once: its
+    cookies stop working on the next request, not when they expire. A disabled account can no
+    longer log in or enter through a link (``authenticate``, ``worker_from_link``)."""
+    user.is_active = active
+    if not active:
+        repository.delete_user_sessions(session, user.id)
+    session.flush()
+    log.info("auth.user.%s user_id=%s", "enabled" if active else "disabled", user.id)
+
+
 def authenticate(session: Session, username: str, password: str) -> User:
     user = repository.get_user_by_username(session, username)
     if user is None or user.password_hash is None:

@@ -9,6 +9,7 @@ import type * as campaigns from "./campaignsApi";
 import type * as datasets from "./datasetsApi";
 import type * as phase1 from "./phase1Api";
 import type * as queries from "./queriesApi";
+import type * as users from "./usersApi";
 import type * as wire from "./types";
 
 type S = components["schemas"];
@@ -50,5 +51,9 @@ export const checks = [
   contract<Sends<campaigns.CampaignCreate, S["CampaignIn"]>>(),
   contract<Reads<S["ProgressOut"], campaigns.CampaignProgress>>(),
   contract<Reads<S["WorkerOut"], campaigns.CampaignWorker>>(),
+  contract<Reads<S["AccountOut"], users.Account>>(),
+  contract<Reads<S["AccountPageOut"], users.AccountPage>>(),
+  contract<Sends<users.StaffCreate, S["StaffIn"]>>(),
+  contract<Sends<users.AccountPatch, S["AccountPatch"]>>(),
   contract<Reads<S["DatasetStatsOut"], datasets.DatasetStats>>(),
 ];
