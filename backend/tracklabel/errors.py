@@ -2,16 +2,22 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 
 class DomainError(Exception):
     status_code = 400
     code = "invalid_input"
 
-    def __init__(self, detail: str, *, code: str | None = None) -> None:
+    def __init__(
+        self, detail: str, *, code: str | None = None, extra: dict[str, Any] | None = None
+    ) -> None:
         super().__init__(detail)
         self.detail = detail
         if code is not None:
             self.code = code
+        # More fields for the JSON body (e.g. a conflict's current head), beside error/detail.
+        self.extra = extra or {}
 
 
 class InvalidInput(DomainError):

@@ -4,6 +4,7 @@ from tracklabel.auth.models import AuthSession, Role, User
 from tracklabel.db import Base
 from tracklabel.gold.models import GoldTrack, GoldVideo
 from tracklabel.media.models import Dataset, ObjectFrameStat, Video, VideoObject
+from tracklabel.refine.models import RefineQueue, RefineView, ReviewEvent
 from tracklabel.tasks.models import Campaign, CampaignVideo, Lease, Phase1Answer, Task
 from tracklabel.tracks.models import Query, SamplingRun, Track, TrackRevision
 
@@ -19,6 +20,9 @@ __all__ = [
     "ObjectFrameStat",
     "Phase1Answer",
     "Query",
+    "RefineQueue",
+    "RefineView",
+    "ReviewEvent",
     "Role",
     "SamplingRun",
     "Task",

@@ -19,6 +19,7 @@ from tracklabel.api import (
     health,
     phase1,
     queries,
+    refine,
     tracks,
     users,
     videos,
@@ -68,6 +69,7 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
     for router in (
         phase1.router,
         videos.router,
+        refine.router,
         health.router,
         auth.router,
         workers.router,

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import logging
+from typing import Any
 
 from fastapi import FastAPI, Request
+from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
@@ -14,8 +16,8 @@ from tracklabel.errors import DomainError
 log = logging.getLogger(__name__)
 
 
-def _json(status: int, code: str, detail: str) -> JSONResponse:
-    return JSONResponse({"error": code, "detail": detail}, status_code=status)
+def _json(status: int, code: str, detail: str, extra: dict[str, Any] | None = None) -> JSONResponse:
+    return JSONResponse({**(extra or {}), "error": code, "detail": detail}, status_code=status)
 
 
 def _describe_validation(exc: RequestValidationError) -> str:
@@ -29,7 +31,7 @@ def _describe_validation(exc: RequestValidationError) -> str:
 def install_error_handlers(app: FastAPI) -> None:
     @app.exception_handler(DomainError)
     async def domain_error(_request: Request, exc: DomainError) -> JSONResponse:
-        return _json(exc.status_code, exc.code, exc.detail)
+        return _json(exc.status_code, exc.code, exc.detail, jsonable_encoder(exc.extra))
 
     @app.exception_handler(RequestValidationError)
     async def validation_error(_request: Request, exc: RequestValidationError) -> JSONResponse:

@@ -39,6 +39,8 @@ class Video(Base):
     storage_key: Mapped[str] = mapped_column(String(32), unique=True)
     # Set when object masks were imported (they live next to the frames).
     masks_imported_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime())
+    # Flagged by an admin: its phase-2 results get a second refinement (phase 3).
+    challenging: Mapped[bool] = mapped_column(Boolean, default=False)
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
 
 

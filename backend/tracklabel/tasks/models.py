@@ -5,6 +5,8 @@ import datetime as dt
 from sqlalchemy import JSON, Boolean, Float, ForeignKey, Integer, String, UniqueConstraint
 from sqlalchemy.orm import Mapped, mapped_column
 
+# Tasks refer to refinement queues and reviews: their tables must be in the metadata too.
+import tracklabel.refine.models  # noqa: F401
 from tracklabel.db import Base, UTCDateTime, utcnow
 
 
@@ -24,6 +26,27 @@ class Task(Base):
     segment_index: Mapped[int] = mapped_column(Integer, default=0)
     frames: Mapped[list[int]] = mapped_column(JSON, default=list)  # frame order to present
     status: Mapped[str] = mapped_column(String(16), default="open")
+    # Refinement (phase 2/3) tasks belong to a queue instead of a campaign.
+    queue_id: Mapped[int | None] = mapped_column(
+        ForeignKey("refine_queues.id", ondelete="CASCADE"), index=True
+    )
+    # The revision a refinement starts from, and the one its refiner submitted.
+    base_revision_id: Mapped[int | None] = mapped_column(
+        ForeignKey("track_revisions.id", ondelete="SET NULL")
+    )
+    result_revision_id: Mapped[int | None] = mapped_column(
+        ForeignKey("track_revisions.id", ondelete="SET NULL")
+    )
+    # Only this person may take the task (a track returned by review goes back to its refiner).
+    assignee_id: Mapped[int | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"))
+    # This person may not take it (phase 3 goes to a different refiner than phase 2).
+    excluded_user_id: Mapped[int | None] = mapped_column(
+        ForeignKey("users.id", ondelete="SET NULL")
+    )
+    # The review that returned the track with a comment, for a task it created.
+    review_event_id: Mapped[int | None] = mapped_column(
+        ForeignKey("review_events.id", ondelete="SET NULL")
+    )
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
 
 

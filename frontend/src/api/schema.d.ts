@@ -472,6 +472,231 @@ export interface paths {
         patch: operations["edit_query_api_queries__query_id__patch"];
         trace?: never;
     };
+    "/api/refine/assignments/{lease_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Get Assignment */
+        get: operations["get_assignment_api_refine_assignments__lease_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/refine/assignments/{lease_id}/heartbeat": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** Heartbeat */
+        post: operations["heartbeat_api_refine_assignments__lease_id__heartbeat_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/refine/assignments/{lease_id}/revisions": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Save Revision
+         * @description Autosave: a new immutable revision on top of ``parent_id`` (idempotent by key).
+         */
+        post: operations["save_revision_api_refine_assignments__lease_id__revisions_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/refine/assignments/{lease_id}/submit": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** Submit */
+        post: operations["submit_api_refine_assignments__lease_id__submit_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/refine/home": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Home */
+        get: operations["home_api_refine_home_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/refine/queues": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** List Queues */
+        get: operations["list_queues_api_refine_queues_get"];
+        put?: never;
+        /** Create Queue */
+        post: operations["create_queue_api_refine_queues_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/refine/queues/{queue_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Get Queue */
+        get: operations["get_queue_api_refine_queues__queue_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        /** Update Queue */
+        patch: operations["update_queue_api_refine_queues__queue_id__patch"];
+        trace?: never;
+    };
+    "/api/refine/queues/{queue_id}/next": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Next Track
+         * @description The refiner's current track in the queue (to resume), else the next one.
+         */
+        post: operations["next_track_api_refine_queues__queue_id__next_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/refine/queues/{queue_id}/tracks": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Enqueue
+         * @description Queue tracks for phase 2: by id, or every track of some videos or datasets.
+         */
+        post: operations["enqueue_api_refine_queues__queue_id__tracks_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/tracks/{track_id}/compare": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Compare Revisions
+         * @description Revision ``b`` against ``a``, frame by frame: pixels moved and visibility flips.
+         */
+        get: operations["compare_revisions_api_tracks__track_id__compare_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/tracks/{track_id}/history": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Track History
+         * @description The track's revisions (who, when, phase; no points) and review verdicts.
+         */
+        get: operations["track_history_api_tracks__track_id__history_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/tracks/{track_id}/review": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Review Track
+         * @description Accept a revision (exports with the "accepted" policy use it), or return the track to
+         *     its refiner with a comment.
+         */
+        post: operations["review_track_api_tracks__track_id__review_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/tracks/{track_id}/revisions": {
         parameters: {
             query?: never;
@@ -484,6 +709,23 @@ export interface paths {
          * @description Every revision of the track, oldest first, with its points (x, y, visible) per frame.
          */
         get: operations["list_revisions_api_tracks__track_id__revisions_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/tracks/{track_id}/revisions/{revision_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Revision Points */
+        get: operations["revision_points_api_tracks__track_id__revisions__revision_id__get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -543,6 +785,26 @@ export interface paths {
         /** Get Video */
         get: operations["get_video_api_videos__video_id__get"];
         put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/videos/{video_id}/challenging": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        /**
+         * Set Challenging
+         * @description Flag a video as challenging: its finished phase-2 tracks go to phase 3.
+         */
+        put: operations["set_challenging_api_videos__video_id__challenging_put"];
         post?: never;
         delete?: never;
         options?: never;
@@ -639,6 +901,26 @@ export interface paths {
         put?: never;
         /** Add Query */
         post: operations["add_query_api_videos__video_id__queries_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/videos/{video_id}/review": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Video Review
+         * @description Every track of the video with its newest revision, for the review overlay.
+         */
+        get: operations["video_review_api_videos__video_id__review_get"];
+        put?: never;
+        post?: never;
         delete?: never;
         options?: never;
         head?: never;
@@ -854,37 +1136,6 @@ export interface components {
             /** Answers */
             answers: components["schemas"]["AnswerIn"][];
         };
-        /** AssignmentOut */
-        AssignmentOut: {
-            /** Answers */
-            answers: components["schemas"]["AnswerOut"][];
-            campaign: components["schemas"]["CampaignRef"];
-            /** Completion Code */
-            completion_code: string | null;
-            /**
-             * Expires At
-             * Format: date-time
-             */
-            expires_at: string;
-            /** Frames */
-            frames: number[];
-            /** Id */
-            id: number;
-            /** Lease Seconds */
-            lease_seconds: number;
-            query: components["schemas"]["QueryRef"];
-            /** Redirect Url */
-            redirect_url: string | null;
-            /** Segment Count */
-            segment_count: number;
-            /** Segment Index */
-            segment_index: number;
-            /** Submitted */
-            submitted: boolean;
-            /** Task Id */
-            task_id: number;
-            video: components["schemas"]["VideoRef"];
-        };
         /** BorOut */
         BorOut: {
             /** Object Mean */
@@ -1040,6 +1291,41 @@ export interface components {
             /** Status */
             status: string;
         };
+        /** ChallengingIn */
+        ChallengingIn: {
+            /** Challenging */
+            challenging: boolean;
+        };
+        /** ChallengingOut */
+        ChallengingOut: {
+            /** Challenging */
+            challenging: boolean;
+            /** Phase3 Tasks */
+            phase3_tasks: number;
+            /** Video Id */
+            video_id: number;
+        };
+        /** CompareOut */
+        CompareOut: {
+            /** A */
+            a: number;
+            /** B */
+            b: number;
+            /** Flips */
+            flips: number[];
+            /** Flips To Hidden */
+            flips_to_hidden: number;
+            /** Flips To Visible */
+            flips_to_visible: number;
+            /** Frames Moved */
+            frames_moved: number;
+            /** Max Moved Px */
+            max_moved_px: number | null;
+            /** Mean Moved Px */
+            mean_moved_px: number | null;
+            /** Moved Px */
+            moved_px: (number | null)[];
+        };
         /** DatasetIn */
         DatasetIn: {
             /** Name */
@@ -1096,6 +1382,24 @@ export interface components {
             pixels_mean: number;
             /** Pixels Std */
             pixels_std: number;
+        };
+        /** EnqueueIn */
+        EnqueueIn: {
+            /** Dataset Ids */
+            dataset_ids?: number[];
+            /** Track Ids */
+            track_ids?: number[];
+            /** Video Ids */
+            video_ids?: number[];
+        };
+        /** EnqueueOut */
+        EnqueueOut: {
+            /** Queued */
+            queued: number;
+            /** Skipped */
+            skipped: {
+                [key: string]: number;
+            };
         };
         /** EnterIn */
         EnterIn: {
@@ -1162,13 +1466,59 @@ export interface components {
             /** Detail */
             detail?: components["schemas"]["ValidationError"][];
         };
-        /** HeartbeatOut */
-        HeartbeatOut: {
+        /** HeartbeatIn */
+        HeartbeatIn: {
+            /** Viewed */
+            viewed?: [
+                number,
+                number
+            ][];
+        };
+        /** HistoryOut */
+        HistoryOut: {
+            /** Accepted Revision Id */
+            accepted_revision_id: number | null;
+            /** Head Revision Id */
+            head_revision_id: number | null;
+            /** Reviews */
+            reviews: components["schemas"]["ReviewEventOut"][];
+            /** Revisions */
+            revisions: components["schemas"]["RevisionRef"][];
+            /** Track Id */
+            track_id: number;
+        };
+        /** HomeItemOut */
+        HomeItemOut: {
+            /** Comment */
+            comment: string | null;
+            /** Lease Id */
+            lease_id: number | null;
+            /** Phase */
+            phase: number;
+            /** Query Frame */
+            query_frame: number;
+            /** Queue Id */
+            queue_id: number;
+            /** Queue Name */
+            queue_name: string;
             /**
-             * Expires At
+             * State
+             * @enum {string}
+             */
+            state: "active" | "expired" | "submitted" | "returned";
+            /** Task Id */
+            task_id: number;
+            /** Track Id */
+            track_id: number;
+            /**
+             * Updated At
              * Format: date-time
              */
-            expires_at: string;
+            updated_at: string;
+            /** Video Id */
+            video_id: number;
+            /** Video Name */
+            video_name: string;
         };
         /** ImportedVideoOut */
         ImportedVideoOut: {
@@ -1231,7 +1581,7 @@ export interface components {
             /** Campaign Id */
             campaign_id: number;
             /** Videos */
-            videos: components["schemas"]["VideoProgressOut"][];
+            videos: components["schemas"]["tracklabel__api__campaigns__VideoProgressOut"][];
             /** Workers */
             workers: components["schemas"]["WorkerProgressOut"][];
         };
@@ -1297,21 +1647,213 @@ export interface components {
             /** Y */
             y?: number | null;
         };
-        /** QueryRef */
-        QueryRef: {
-            /** Bbox */
-            bbox: [
+        /** QueueAvailabilityOut */
+        QueueAvailabilityOut: {
+            /** Available */
+            available: number;
+            /** Name */
+            name: string;
+            /** Queue Id */
+            queue_id: number;
+            /** Status */
+            status: string;
+        };
+        /** QueueDetailOut */
+        QueueDetailOut: {
+            /** Active */
+            active: number;
+            /** Assist Enabled */
+            assist_enabled: boolean;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Done */
+            done: number;
+            /** Gold Share */
+            gold_share: number;
+            /** Id */
+            id: number;
+            /** Lease Seconds */
+            lease_seconds: number;
+            /** Name */
+            name: string;
+            /** Open */
+            open: number;
+            /** Refiners */
+            refiners: components["schemas"]["RefinerProgressOut"][];
+            /** Status */
+            status: string;
+            /** Tasks */
+            tasks: number;
+            /** Videos */
+            videos: components["schemas"]["tracklabel__api__refine__VideoProgressOut"][];
+        };
+        /** QueueIn */
+        QueueIn: {
+            /**
+             * Assist Enabled
+             * @default false
+             */
+            assist_enabled?: boolean;
+            /**
+             * Gold Share
+             * @default 0
+             */
+            gold_share?: number;
+            /**
+             * Lease Seconds
+             * @default 1800
+             */
+            lease_seconds?: number;
+            /** Name */
+            name: string;
+        };
+        /** QueueOut */
+        QueueOut: {
+            /** Active */
+            active: number;
+            /** Assist Enabled */
+            assist_enabled: boolean;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Done */
+            done: number;
+            /** Gold Share */
+            gold_share: number;
+            /** Id */
+            id: number;
+            /** Lease Seconds */
+            lease_seconds: number;
+            /** Name */
+            name: string;
+            /** Open */
+            open: number;
+            /** Status */
+            status: string;
+            /** Tasks */
+            tasks: number;
+        };
+        /** QueuePatch */
+        QueuePatch: {
+            /** Assist Enabled */
+            assist_enabled?: boolean | null;
+            /** Gold Share */
+            gold_share?: number | null;
+            /** Status */
+            status?: ("active" | "paused") | null;
+        };
+        /** RefinerHomeOut */
+        RefinerHomeOut: {
+            /** Items */
+            items: components["schemas"]["HomeItemOut"][];
+            /** Queues */
+            queues: components["schemas"]["QueueAvailabilityOut"][];
+        };
+        /** RefinerProgressOut */
+        RefinerProgressOut: {
+            /** Active */
+            active: number;
+            /** Name */
+            name: string;
+            /** Submitted */
+            submitted: number;
+            /** User Id */
+            user_id: number;
+        };
+        /** ReviewEventOut */
+        ReviewEventOut: {
+            /** Action */
+            action: string;
+            /** Comment */
+            comment: string;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Id */
+            id: number;
+            /** Reviewer */
+            reviewer: string | null;
+            /** Revision Id */
+            revision_id: number | null;
+        };
+        /** ReviewIn */
+        ReviewIn: {
+            /**
+             * Action
+             * @enum {string}
+             */
+            action: "accept" | "return";
+            /**
+             * Comment
+             * @default
+             */
+            comment?: string;
+            /** Revision Id */
+            revision_id: number;
+        };
+        /** ReviewNoteOut */
+        ReviewNoteOut: {
+            /** Comment */
+            comment: string;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Reviewer */
+            reviewer: string | null;
+        };
+        /** ReviewTrackOut */
+        ReviewTrackOut: {
+            /** Accepted Revision Id */
+            accepted_revision_id: number | null;
+            head: components["schemas"]["RevisionRef"] | null;
+            /** Points */
+            points: [
                 number,
                 number,
+                boolean
+            ][] | null;
+            query: components["schemas"]["tracklabel__api__refine__QueryRef"];
+            /** Refiner */
+            refiner: string | null;
+            /** Status */
+            status: string;
+            /** Task Phase */
+            task_phase: number | null;
+            /** Task Status */
+            task_status: string | null;
+            /** Track Id */
+            track_id: number;
+        };
+        /** RevisionIn */
+        RevisionIn: {
+            /** Edited Frames */
+            edited_frames?: number[];
+            /** Editor Id */
+            editor_id: string;
+            /** Idempotency Key */
+            idempotency_key: string;
+            /** Parent Id */
+            parent_id: number;
+            /** Points */
+            points: [
+                number | null,
+                number | null,
+                boolean
+            ][];
+            /** Viewed */
+            viewed?: [
                 number,
                 number
-            ] | null;
-            /** Frame */
-            frame: number;
-            /** X */
-            x: number;
-            /** Y */
-            y: number;
+            ][];
         };
         /** RevisionOut */
         RevisionOut: {
@@ -1341,11 +1883,53 @@ export interface components {
             /** Track Id */
             track_id: number;
         };
+        /** RevisionPointsOut */
+        RevisionPointsOut: {
+            /** Author */
+            author: string | null;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Id */
+            id: number;
+            /** Parent Id */
+            parent_id: number | null;
+            /** Phase */
+            phase: number;
+            /** Points */
+            points: [
+                number,
+                number,
+                boolean
+            ][];
+            /** Source */
+            source: string | null;
+        };
         /**
          * RevisionPolicy
          * @enum {string}
          */
         RevisionPolicy: "accepted" | "newest" | "phase1" | "phase2" | "phase3";
+        /** RevisionRef */
+        RevisionRef: {
+            /** Author */
+            author: string | null;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Id */
+            id: number;
+            /** Parent Id */
+            parent_id: number | null;
+            /** Phase */
+            phase: number;
+            /** Source */
+            source: string | null;
+        };
         /**
          * Role
          * @enum {string}
@@ -1418,6 +2002,22 @@ export interface components {
             /** Idempotency Key */
             idempotency_key: string;
         };
+        /** SavedRevisionOut */
+        SavedRevisionOut: {
+            /** Created */
+            created: boolean;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Parent Id */
+            parent_id: number | null;
+            /** Revision Id */
+            revision_id: number;
+            /** Viewed Frames */
+            viewed_frames: number;
+        };
         /** SessionOut */
         SessionOut: {
             /** Csrf Token */
@@ -1475,14 +2075,15 @@ export interface components {
                 [key: string]: number;
             };
         };
-        /** SubmitOut */
-        SubmitOut: {
-            /** Completion Code */
-            completion_code: string;
-            /** Consolidated */
-            consolidated: boolean;
-            /** Redirect Url */
-            redirect_url: string | null;
+        /** SubmitIn */
+        SubmitIn: {
+            /** Revision Id */
+            revision_id: number;
+            /** Viewed */
+            viewed?: [
+                number,
+                number
+            ][];
         };
         /** TrackOut */
         TrackOut: {
@@ -1559,37 +2160,13 @@ export interface components {
             /** Width */
             width: number;
         };
-        /** VideoProgressOut */
-        VideoProgressOut: {
-            /** Active Leases */
-            active_leases: number;
-            /** Name */
-            name: string;
-            /** Segments */
-            segments: number;
-            /** Slots */
-            slots: number;
-            /** Slots Submitted */
-            slots_submitted: number;
+        /** VideoReviewOut */
+        VideoReviewOut: {
+            /** Challenging */
+            challenging: boolean;
             /** Tracks */
-            tracks: number;
-            /** Tracks Done */
-            tracks_done: number;
-            /** Video Id */
-            video_id: number;
-        };
-        /** VideoRef */
-        VideoRef: {
-            /** Fps */
-            fps: number;
-            /** Height */
-            height: number;
-            /** Id */
-            id: number;
-            /** Num Frames */
-            num_frames: number;
-            /** Width */
-            width: number;
+            tracks: components["schemas"]["ReviewTrackOut"][];
+            video: components["schemas"]["tracklabel__api__refine__VideoRef"];
         };
         /** VideoStatsOut */
         VideoStatsOut: {
@@ -1648,6 +2225,217 @@ export interface components {
             segments_submitted: number;
             /** User Id */
             user_id: number;
+        };
+        /** VideoProgressOut */
+        tracklabel__api__campaigns__VideoProgressOut: {
+            /** Active Leases */
+            active_leases: number;
+            /** Name */
+            name: string;
+            /** Segments */
+            segments: number;
+            /** Slots */
+            slots: number;
+            /** Slots Submitted */
+            slots_submitted: number;
+            /** Tracks */
+            tracks: number;
+            /** Tracks Done */
+            tracks_done: number;
+            /** Video Id */
+            video_id: number;
+        };
+        /** AssignmentOut */
+        tracklabel__api__phase1__AssignmentOut: {
+            /** Answers */
+            answers: components["schemas"]["AnswerOut"][];
+            campaign: components["schemas"]["CampaignRef"];
+            /** Completion Code */
+            completion_code: string | null;
+            /**
+             * Expires At
+             * Format: date-time
+             */
+            expires_at: string;
+            /** Frames */
+            frames: number[];
+            /** Id */
+            id: number;
+            /** Lease Seconds */
+            lease_seconds: number;
+            query: components["schemas"]["tracklabel__api__phase1__QueryRef"];
+            /** Redirect Url */
+            redirect_url: string | null;
+            /** Segment Count */
+            segment_count: number;
+            /** Segment Index */
+            segment_index: number;
+            /** Submitted */
+            submitted: boolean;
+            /** Task Id */
+            task_id: number;
+            video: components["schemas"]["tracklabel__api__phase1__VideoRef"];
+        };
+        /** HeartbeatOut */
+        tracklabel__api__phase1__HeartbeatOut: {
+            /**
+             * Expires At
+             * Format: date-time
+             */
+            expires_at: string;
+        };
+        /** QueryRef */
+        tracklabel__api__phase1__QueryRef: {
+            /** Bbox */
+            bbox: [
+                number,
+                number,
+                number,
+                number
+            ] | null;
+            /** Frame */
+            frame: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** SubmitOut */
+        tracklabel__api__phase1__SubmitOut: {
+            /** Completion Code */
+            completion_code: string;
+            /** Consolidated */
+            consolidated: boolean;
+            /** Redirect Url */
+            redirect_url: string | null;
+        };
+        /** VideoRef */
+        tracklabel__api__phase1__VideoRef: {
+            /** Fps */
+            fps: number;
+            /** Height */
+            height: number;
+            /** Id */
+            id: number;
+            /** Num Frames */
+            num_frames: number;
+            /** Width */
+            width: number;
+        };
+        /** AssignmentOut */
+        tracklabel__api__refine__AssignmentOut: {
+            /** Base Revision Id */
+            base_revision_id: number;
+            /**
+             * Expires At
+             * Format: date-time
+             */
+            expires_at: string;
+            /** Head Revision Id */
+            head_revision_id: number;
+            /** Id */
+            id: number;
+            /** Lease Seconds */
+            lease_seconds: number;
+            /** Phase */
+            phase: number;
+            /** Phase1 Spread */
+            phase1_spread: (number | null)[] | null;
+            /** Points */
+            points: [
+                number,
+                number,
+                boolean
+            ][];
+            query: components["schemas"]["tracklabel__api__refine__QueryRef"];
+            /** Queue */
+            queue: {
+                [key: string]: number | string | boolean;
+            };
+            review: components["schemas"]["ReviewNoteOut"] | null;
+            /** Submitted */
+            submitted: boolean;
+            /** Task Id */
+            task_id: number;
+            /** Track Id */
+            track_id: number;
+            video: components["schemas"]["tracklabel__api__refine__VideoRef"];
+            /** Viewed */
+            viewed: [
+                number,
+                number
+            ][];
+        };
+        /** HeartbeatOut */
+        tracklabel__api__refine__HeartbeatOut: {
+            /**
+             * Expires At
+             * Format: date-time
+             */
+            expires_at: string;
+            /** Viewed Frames */
+            viewed_frames: number;
+        };
+        /** QueryRef */
+        tracklabel__api__refine__QueryRef: {
+            /** Bbox */
+            bbox: [
+                number,
+                number,
+                number,
+                number
+            ] | null;
+            /** Frame */
+            frame: number;
+            /** Id */
+            id: number;
+            /** Kind */
+            kind: string;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** SubmitOut */
+        tracklabel__api__refine__SubmitOut: {
+            /** Phase3 Queued */
+            phase3_queued: boolean;
+            /** Revision Id */
+            revision_id: number;
+        };
+        /** VideoProgressOut */
+        tracklabel__api__refine__VideoProgressOut: {
+            /** Active */
+            active: number;
+            /** Challenging */
+            challenging: boolean;
+            /** Done */
+            done: number;
+            /** Name */
+            name: string;
+            /** Open */
+            open: number;
+            /** Phase3 */
+            phase3: number;
+            /** Tasks */
+            tasks: number;
+            /** Video Id */
+            video_id: number;
+        };
+        /** VideoRef */
+        tracklabel__api__refine__VideoRef: {
+            /** Fps */
+            fps: number;
+            /** Height */
+            height: number;
+            /** Id */
+            id: number;
+            /** Name */
+            name: string;
+            /** Num Frames */
+            num_frames: number;
+            /** Width */
+            width: number;
         };
     };
     responses: never;
@@ -2302,7 +3090,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["AssignmentOut"];
+                    "application/json": components["schemas"]["tracklabel__api__phase1__AssignmentOut"];
                 };
             };
             /** @description Validation Error */
@@ -2368,7 +3156,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["HeartbeatOut"];
+                    "application/json": components["schemas"]["tracklabel__api__phase1__HeartbeatOut"];
                 };
             };
             /** @description Validation Error */
@@ -2399,7 +3187,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["SubmitOut"];
+                    "application/json": components["schemas"]["tracklabel__api__phase1__SubmitOut"];
                 };
             };
             /** @description Validation Error */
@@ -2461,7 +3249,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["AssignmentOut"];
+                    "application/json": components["schemas"]["tracklabel__api__phase1__AssignmentOut"];
                 };
             };
             /** @description no work left in this campaign */
@@ -2581,6 +3369,461 @@ export interface operations {
             };
         };
     };
+    get_assignment_api_refine_assignments__lease_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                lease_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["tracklabel__api__refine__AssignmentOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    heartbeat_api_refine_assignments__lease_id__heartbeat_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                lease_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["HeartbeatIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["tracklabel__api__refine__HeartbeatOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    save_revision_api_refine_assignments__lease_id__revisions_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                lease_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RevisionIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SavedRevisionOut"];
+                };
+            };
+            /** @description the track changed since (body: error, detail, head) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    submit_api_refine_assignments__lease_id__submit_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                lease_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["SubmitIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["tracklabel__api__refine__SubmitOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    home_api_refine_home_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RefinerHomeOut"];
+                };
+            };
+        };
+    };
+    list_queues_api_refine_queues_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["QueueOut"][];
+                };
+            };
+        };
+    };
+    create_queue_api_refine_queues_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["QueueIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["QueueOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_queue_api_refine_queues__queue_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                queue_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["QueueDetailOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    update_queue_api_refine_queues__queue_id__patch: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                queue_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["QueuePatch"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["QueueOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    next_track_api_refine_queues__queue_id__next_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                queue_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["tracklabel__api__refine__AssignmentOut"];
+                };
+            };
+            /** @description nothing left in this queue for you */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    enqueue_api_refine_queues__queue_id__tracks_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                queue_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["EnqueueIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["EnqueueOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    compare_revisions_api_tracks__track_id__compare_get: {
+        parameters: {
+            query: {
+                a: number;
+                b: number;
+            };
+            header?: never;
+            path: {
+                track_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["CompareOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    track_history_api_tracks__track_id__history_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                track_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HistoryOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    review_track_api_tracks__track_id__review_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                track_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ReviewIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ReviewEventOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     list_revisions_api_tracks__track_id__revisions_get: {
         parameters: {
             query?: never;
@@ -2599,6 +3842,38 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["RevisionOut"][];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    revision_points_api_tracks__track_id__revisions__revision_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                track_id: number;
+                revision_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RevisionPointsOut"];
                 };
             };
             /** @description Validation Error */
@@ -2732,6 +4007,41 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["VideoOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    set_challenging_api_videos__video_id__challenging_put: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ChallengingIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ChallengingOut"];
                 };
             };
             /** @description Validation Error */
@@ -2938,6 +4248,37 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["QueryOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    video_review_api_videos__video_id__review_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["VideoReviewOut"];
                 };
             };
             /** @description Validation Error */
