@@ -55,7 +55,7 @@ class QueueOut(BaseModel):
     done: int
 
 
-class VideoProgressOut(BaseModel):
+class RefineVideoProgressOut(BaseModel):
     video_id: int
     name: str
     challenging: bool
@@ -74,7 +74,7 @@ class RefinerProgressOut(BaseModel):
 
 
 class QueueDetailOut(QueueOut):
-    videos: list[VideoProgressOut]
+    videos: list[RefineVideoProgressOut]
     refiners: list[RefinerProgressOut]
 
 
@@ -99,7 +99,7 @@ class ChallengingOut(BaseModel):
     phase3_tasks: int
 
 
-class VideoRef(BaseModel):
+class RefineVideoRef(BaseModel):
     id: int
     name: str
     width: int
@@ -108,7 +108,7 @@ class VideoRef(BaseModel):
     fps: float
 
 
-class QueryRef(BaseModel):
+class RefineQueryRef(BaseModel):
     id: int
     kind: str
     frame: int
@@ -123,14 +123,14 @@ class ReviewNoteOut(BaseModel):
     created_at: dt.datetime
 
 
-class AssignmentOut(BaseModel):
+class RefineAssignmentOut(BaseModel):
     id: int
     task_id: int
     track_id: int
     phase: int
     queue: dict[str, int | str | bool]
-    video: VideoRef
-    query: QueryRef
+    video: RefineVideoRef
+    query: RefineQueryRef
     base_revision_id: int
     head_revision_id: int
     points: list[PointOut]
@@ -142,11 +142,11 @@ class AssignmentOut(BaseModel):
     lease_seconds: int
 
 
-class HeartbeatIn(BaseModel):
+class RefineHeartbeatIn(BaseModel):
     viewed: list[ViewedRange] = Field(default_factory=list, max_length=10_000)
 
 
-class HeartbeatOut(BaseModel):
+class RefineHeartbeatOut(BaseModel):
     expires_at: dt.datetime
     viewed_frames: int
 
@@ -168,12 +168,12 @@ class SavedRevisionOut(BaseModel):
     created: bool
 
 
-class SubmitIn(BaseModel):
+class RefineSubmitIn(BaseModel):
     revision_id: int
     viewed: list[ViewedRange] = Field(default_factory=list, max_length=10_000)
 
 
-class SubmitOut(BaseModel):
+class RefineSubmitOut(BaseModel):
     revision_id: int
     phase3_queued: bool
 
@@ -216,7 +216,7 @@ class RevisionRef(BaseModel):
 
 class ReviewTrackOut(BaseModel):
     track_id: int
-    query: QueryRef
+    query: RefineQueryRef
     status: str
     accepted_revision_id: int | None
     head: RevisionRef | None
@@ -227,7 +227,7 @@ class ReviewTrackOut(BaseModel):
 
 
 class VideoReviewOut(BaseModel):
-    video: VideoRef
+    video: RefineVideoRef
     challenging: bool
     tracks: list[ReviewTrackOut]
 
@@ -278,14 +278,14 @@ def _points(points) -> list[PointOut]:  # type: ignore[no-untyped-def]
     return [(float(x), float(y), bool(v > 0.5)) for x, y, v in points]
 
 
-def _video(v) -> VideoRef:  # type: ignore[no-untyped-def]
-    return VideoRef(
+def _video(v) -> RefineVideoRef:  # type: ignore[no-untyped-def]
+    return RefineVideoRef(
         id=v.id, name=v.name, width=v.width, height=v.height, num_frames=v.num_frames, fps=v.fps
     )
 
 
-def _query(q) -> QueryRef:  # type: ignore[no-untyped-def]
-    return QueryRef(id=q.id, kind=q.kind, frame=q.frame, x=q.x, y=q.y, bbox=q.bbox)
+def _query(q) -> RefineQueryRef:  # type: ignore[no-untyped-def]
+    return RefineQueryRef(id=q.id, kind=q.kind, frame=q.frame, x=q.x, y=q.y, bbox=q.bbox)
 
 
 def _queue_out(p: progress.QueueProgress) -> dict[str, object]:
@@ -305,8 +305,8 @@ def _queue_out(p: progress.QueueProgress) -> dict[str, object]:
     }
 
 
-def _assignment_out(a: service.RefineAssignment) -> AssignmentOut:
-    return AssignmentOut(
+def _assignment_out(a: service.RefineAssignment) -> RefineAssignmentOut:
+    return RefineAssignmentOut(
         id=a.lease.id,
         task_id=a.task.id,
         track_id=a.track.id,
@@ -359,7 +359,7 @@ def get_queue(queue_id: int, _admin: AdminUser, session: SessionDep) -> QueueDet
     p = progress.queue_progress(session, service.get_queue(session, queue_id))
     return QueueDetailOut(
         **_queue_out(p),
-        videos=[VideoProgressOut.model_validate(v, from_attributes=True) for v in p.videos],
+        videos=[RefineVideoProgressOut.model_validate(v, from_attributes=True) for v in p.videos],
         refiners=[RefinerProgressOut.model_validate(r, from_attributes=True) for r in p.refiners],
     )
 
@@ -411,12 +411,12 @@ def home(user: StaffUser, session: SessionDep) -> RefinerHomeOut:
 
 @router.post(
     "/api/refine/queues/{queue_id}/next",
-    response_model=AssignmentOut,
+    response_model=RefineAssignmentOut,
     responses={204: {"description": "nothing left in this queue for you"}},
 )
 def next_track(
     queue_id: int, user: StaffUser, db: DatabaseDep, session: SessionDep
-) -> AssignmentOut | Response:
+) -> RefineAssignmentOut | Response:
     """The refiner's current track in the queue (to resume), else the next one."""
     lease_id = service.next_task(db, queue_id, user, session)
     if lease_id is None:
@@ -425,16 +425,16 @@ def next_track(
 
 
 @router.get("/api/refine/assignments/{lease_id}")
-def get_assignment(lease_id: int, user: StaffUser, session: SessionDep) -> AssignmentOut:
+def get_assignment(lease_id: int, user: StaffUser, session: SessionDep) -> RefineAssignmentOut:
     return _assignment_out(service.get_assignment(session, lease_id, user))
 
 
 @router.post("/api/refine/assignments/{lease_id}/heartbeat")
 def heartbeat(
-    lease_id: int, body: HeartbeatIn, user: StaffUser, session: SessionDep
-) -> HeartbeatOut:
+    lease_id: int, body: RefineHeartbeatIn, user: StaffUser, session: SessionDep
+) -> RefineHeartbeatOut:
     r = service.heartbeat(session, lease_id, user, body.viewed)
-    return HeartbeatOut(expires_at=r.expires_at, viewed_frames=r.viewed_frames)
+    return RefineHeartbeatOut(expires_at=r.expires_at, viewed_frames=r.viewed_frames)
 
 
 @router.post(
@@ -460,9 +460,13 @@ def save_revision(
 
 
 @router.post("/api/refine/assignments/{lease_id}/submit")
-def submit(lease_id: int, body: SubmitIn, user: StaffUser, session: SessionDep) -> SubmitOut:
+def submit(
+    lease_id: int, body: RefineSubmitIn, user: StaffUser, session: SessionDep
+) -> RefineSubmitOut:
     result = service.submit(session, lease_id, user, body.revision_id, body.viewed)
-    return SubmitOut(revision_id=result.revision.id, phase3_queued=result.phase3_task is not None)
+    return RefineSubmitOut(
+        revision_id=result.revision.id, phase3_queued=result.phase3_task is not None
+    )
 
 
 # ---- admin: review -----------------------------------------------------------------------

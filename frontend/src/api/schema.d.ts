@@ -1136,6 +1136,37 @@ export interface components {
             /** Answers */
             answers: components["schemas"]["AnswerIn"][];
         };
+        /** AssignmentOut */
+        AssignmentOut: {
+            /** Answers */
+            answers: components["schemas"]["AnswerOut"][];
+            campaign: components["schemas"]["CampaignRef"];
+            /** Completion Code */
+            completion_code: string | null;
+            /**
+             * Expires At
+             * Format: date-time
+             */
+            expires_at: string;
+            /** Frames */
+            frames: number[];
+            /** Id */
+            id: number;
+            /** Lease Seconds */
+            lease_seconds: number;
+            query: components["schemas"]["QueryRef"];
+            /** Redirect Url */
+            redirect_url: string | null;
+            /** Segment Count */
+            segment_count: number;
+            /** Segment Index */
+            segment_index: number;
+            /** Submitted */
+            submitted: boolean;
+            /** Task Id */
+            task_id: number;
+            video: components["schemas"]["VideoRef"];
+        };
         /** BorOut */
         BorOut: {
             /** Object Mean */
@@ -1466,13 +1497,13 @@ export interface components {
             /** Detail */
             detail?: components["schemas"]["ValidationError"][];
         };
-        /** HeartbeatIn */
-        HeartbeatIn: {
-            /** Viewed */
-            viewed?: [
-                number,
-                number
-            ][];
+        /** HeartbeatOut */
+        HeartbeatOut: {
+            /**
+             * Expires At
+             * Format: date-time
+             */
+            expires_at: string;
         };
         /** HistoryOut */
         HistoryOut: {
@@ -1581,7 +1612,7 @@ export interface components {
             /** Campaign Id */
             campaign_id: number;
             /** Videos */
-            videos: components["schemas"]["tracklabel__api__campaigns__VideoProgressOut"][];
+            videos: components["schemas"]["VideoProgressOut"][];
             /** Workers */
             workers: components["schemas"]["WorkerProgressOut"][];
         };
@@ -1647,6 +1678,22 @@ export interface components {
             /** Y */
             y?: number | null;
         };
+        /** QueryRef */
+        QueryRef: {
+            /** Bbox */
+            bbox: [
+                number,
+                number,
+                number,
+                number
+            ] | null;
+            /** Frame */
+            frame: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
         /** QueueAvailabilityOut */
         QueueAvailabilityOut: {
             /** Available */
@@ -1688,7 +1735,7 @@ export interface components {
             /** Tasks */
             tasks: number;
             /** Videos */
-            videos: components["schemas"]["tracklabel__api__refine__VideoProgressOut"][];
+            videos: components["schemas"]["RefineVideoProgressOut"][];
         };
         /** QueueIn */
         QueueIn: {
@@ -1746,6 +1793,139 @@ export interface components {
             gold_share?: number | null;
             /** Status */
             status?: ("active" | "paused") | null;
+        };
+        /** RefineAssignmentOut */
+        RefineAssignmentOut: {
+            /** Base Revision Id */
+            base_revision_id: number;
+            /**
+             * Expires At
+             * Format: date-time
+             */
+            expires_at: string;
+            /** Head Revision Id */
+            head_revision_id: number;
+            /** Id */
+            id: number;
+            /** Lease Seconds */
+            lease_seconds: number;
+            /** Phase */
+            phase: number;
+            /** Phase1 Spread */
+            phase1_spread: (number | null)[] | null;
+            /** Points */
+            points: [
+                number,
+                number,
+                boolean
+            ][];
+            query: components["schemas"]["RefineQueryRef"];
+            /** Queue */
+            queue: {
+                [key: string]: number | string | boolean;
+            };
+            review: components["schemas"]["ReviewNoteOut"] | null;
+            /** Submitted */
+            submitted: boolean;
+            /** Task Id */
+            task_id: number;
+            /** Track Id */
+            track_id: number;
+            video: components["schemas"]["RefineVideoRef"];
+            /** Viewed */
+            viewed: [
+                number,
+                number
+            ][];
+        };
+        /** RefineHeartbeatIn */
+        RefineHeartbeatIn: {
+            /** Viewed */
+            viewed?: [
+                number,
+                number
+            ][];
+        };
+        /** RefineHeartbeatOut */
+        RefineHeartbeatOut: {
+            /**
+             * Expires At
+             * Format: date-time
+             */
+            expires_at: string;
+            /** Viewed Frames */
+            viewed_frames: number;
+        };
+        /** RefineQueryRef */
+        RefineQueryRef: {
+            /** Bbox */
+            bbox: [
+                number,
+                number,
+                number,
+                number
+            ] | null;
+            /** Frame */
+            frame: number;
+            /** Id */
+            id: number;
+            /** Kind */
+            kind: string;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** RefineSubmitIn */
+        RefineSubmitIn: {
+            /** Revision Id */
+            revision_id: number;
+            /** Viewed */
+            viewed?: [
+                number,
+                number
+            ][];
+        };
+        /** RefineSubmitOut */
+        RefineSubmitOut: {
+            /** Phase3 Queued */
+            phase3_queued: boolean;
+            /** Revision Id */
+            revision_id: number;
+        };
+        /** RefineVideoProgressOut */
+        RefineVideoProgressOut: {
+            /** Active */
+            active: number;
+            /** Challenging */
+            challenging: boolean;
+            /** Done */
+            done: number;
+            /** Name */
+            name: string;
+            /** Open */
+            open: number;
+            /** Phase3 */
+            phase3: number;
+            /** Tasks */
+            tasks: number;
+            /** Video Id */
+            video_id: number;
+        };
+        /** RefineVideoRef */
+        RefineVideoRef: {
+            /** Fps */
+            fps: number;
+            /** Height */
+            height: number;
+            /** Id */
+            id: number;
+            /** Name */
+            name: string;
+            /** Num Frames */
+            num_frames: number;
+            /** Width */
+            width: number;
         };
         /** RefinerHomeOut */
         RefinerHomeOut: {
@@ -1821,7 +2001,7 @@ export interface components {
                 number,
                 boolean
             ][] | null;
-            query: components["schemas"]["tracklabel__api__refine__QueryRef"];
+            query: components["schemas"]["RefineQueryRef"];
             /** Refiner */
             refiner: string | null;
             /** Status */
@@ -2075,15 +2255,14 @@ export interface components {
                 [key: string]: number;
             };
         };
-        /** SubmitIn */
-        SubmitIn: {
-            /** Revision Id */
-            revision_id: number;
-            /** Viewed */
-            viewed?: [
-                number,
-                number
-            ][];
+        /** SubmitOut */
+        SubmitOut: {
+            /** Completion Code */
+            completion_code: string;
+            /** Consolidated */
+            consolidated: boolean;
+            /** Redirect Url */
+            redirect_url: string | null;
         };
         /** TrackOut */
         TrackOut: {
@@ -2160,13 +2339,45 @@ export interface components {
             /** Width */
             width: number;
         };
+        /** VideoProgressOut */
+        VideoProgressOut: {
+            /** Active Leases */
+            active_leases: number;
+            /** Name */
+            name: string;
+            /** Segments */
+            segments: number;
+            /** Slots */
+            slots: number;
+            /** Slots Submitted */
+            slots_submitted: number;
+            /** Tracks */
+            tracks: number;
+            /** Tracks Done */
+            tracks_done: number;
+            /** Video Id */
+            video_id: number;
+        };
+        /** VideoRef */
+        VideoRef: {
+            /** Fps */
+            fps: number;
+            /** Height */
+            height: number;
+            /** Id */
+            id: number;
+            /** Num Frames */
+            num_frames: number;
+            /** Width */
+            width: number;
+        };
         /** VideoReviewOut */
         VideoReviewOut: {
             /** Challenging */
             challenging: boolean;
             /** Tracks */
             tracks: components["schemas"]["ReviewTrackOut"][];
-            video: components["schemas"]["tracklabel__api__refine__VideoRef"];
+            video: components["schemas"]["RefineVideoRef"];
         };
         /** VideoStatsOut */
         VideoStatsOut: {
@@ -2225,217 +2436,6 @@ export interface components {
             segments_submitted: number;
             /** User Id */
             user_id: number;
-        };
-        /** VideoProgressOut */
-        tracklabel__api__campaigns__VideoProgressOut: {
-            /** Active Leases */
-            active_leases: number;
-            /** Name */
-            name: string;
-            /** Segments */
-            segments: number;
-            /** Slots */
-            slots: number;
-            /** Slots Submitted */
-            slots_submitted: number;
-            /** Tracks */
-            tracks: number;
-            /** Tracks Done */
-            tracks_done: number;
-            /** Video Id */
-            video_id: number;
-        };
-        /** AssignmentOut */
-        tracklabel__api__phase1__AssignmentOut: {
-            /** Answers */
-            answers: components["schemas"]["AnswerOut"][];
-            campaign: components["schemas"]["CampaignRef"];
-            /** Completion Code */
-            completion_code: string | null;
-            /**
-             * Expires At
-             * Format: date-time
-             */
-            expires_at: string;
-            /** Frames */
-            frames: number[];
-            /** Id */
-            id: number;
-            /** Lease Seconds */
-            lease_seconds: number;
-            query: components["schemas"]["tracklabel__api__phase1__QueryRef"];
-            /** Redirect Url */
-            redirect_url: string | null;
-            /** Segment Count */
-            segment_count: number;
-            /** Segment Index */
-            segment_index: number;
-            /** Submitted */
-            submitted: boolean;
-            /** Task Id */
-            task_id: number;
-            video: components["schemas"]["tracklabel__api__phase1__VideoRef"];
-        };
-        /** HeartbeatOut */
-        tracklabel__api__phase1__HeartbeatOut: {
-            /**
-             * Expires At
-             * Format: date-time
-             */
-            expires_at: string;
-        };
-        /** QueryRef */
-        tracklabel__api__phase1__QueryRef: {
-            /** Bbox */
-            bbox: [
-                number,
-                number,
-                number,
-                number
-            ] | null;
-            /** Frame */
-            frame: number;
-            /** X */
-            x: number;
-            /** Y */
-            y: number;
-        };
-        /** SubmitOut */
-        tracklabel__api__phase1__SubmitOut: {
-            /** Completion Code */
-            completion_code: string;
-            /** Consolidated */
-            consolidated: boolean;
-            /** Redirect Url */
-            redirect_url: string | null;
-        };
-        /** VideoRef */
-        tracklabel__api__phase1__VideoRef: {
-            /** Fps */
-            fps: number;
-            /** Height */
-            height: number;
-            /** Id */
-            id: number;
-            /** Num Frames */
-            num_frames: number;
-            /** Width */
-            width: number;
-        };
-        /** AssignmentOut */
-        tracklabel__api__refine__AssignmentOut: {
-            /** Base Revision Id */
-            base_revision_id: number;
-            /**
-             * Expires At
-             * Format: date-time
-             */
-            expires_at: string;
-            /** Head Revision Id */
-            head_revision_id: number;
-            /** Id */
-            id: number;
-            /** Lease Seconds */
-            lease_seconds: number;
-            /** Phase */
-            phase: number;
-            /** Phase1 Spread */
-            phase1_spread: (number | null)[] | null;
-            /** Points */
-            points: [
-                number,
-                number,
-                boolean
-            ][];
-            query: components["schemas"]["tracklabel__api__refine__QueryRef"];
-            /** Queue */
-            queue: {
-                [key: string]: number | string | boolean;
-            };
-            review: components["schemas"]["ReviewNoteOut"] | null;
-            /** Submitted */
-            submitted: boolean;
-            /** Task Id */
-            task_id: number;
-            /** Track Id */
-            track_id: number;
-            video: components["schemas"]["tracklabel__api__refine__VideoRef"];
-            /** Viewed */
-            viewed: [
-                number,
-                number
-            ][];
-        };
-        /** HeartbeatOut */
-        tracklabel__api__refine__HeartbeatOut: {
-            /**
-             * Expires At
-             * Format: date-time
-             */
-            expires_at: string;
-            /** Viewed Frames */
-            viewed_frames: number;
-        };
-        /** QueryRef */
-        tracklabel__api__refine__QueryRef: {
-            /** Bbox */
-            bbox: [
-                number,
-                number,
-                number,
-                number
-            ] | null;
-            /** Frame */
-            frame: number;
-            /** Id */
-            id: number;
-            /** Kind */
-            kind: string;
-            /** X */
-            x: number;
-            /** Y */
-            y: number;
-        };
-        /** SubmitOut */
-        tracklabel__api__refine__SubmitOut: {
-            /** Phase3 Queued */
-            phase3_queued: boolean;
-            /** Revision Id */
-            revision_id: number;
-        };
-        /** VideoProgressOut */
-        tracklabel__api__refine__VideoProgressOut: {
-            /** Active */
-            active: number;
-            /** Challenging */
-            challenging: boolean;
-            /** Done */
-            done: number;
-            /** Name */
-            name: string;
-            /** Open */
-            open: number;
-            /** Phase3 */
-            phase3: number;
-            /** Tasks */
-            tasks: number;
-            /** Video Id */
-            video_id: number;
-        };
-        /** VideoRef */
-        tracklabel__api__refine__VideoRef: {
-            /** Fps */
-            fps: number;
-            /** Height */
-            height: number;
-            /** Id */
-            id: number;
-            /** Name */
-            name: string;
-            /** Num Frames */
-            num_frames: number;
-            /** Width */
-            width: number;
         };
     };
     responses: never;
@@ -3090,7 +3090,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["tracklabel__api__phase1__AssignmentOut"];
+                    "application/json": components["schemas"]["AssignmentOut"];
                 };
             };
             /** @description Validation Error */
@@ -3156,7 +3156,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["tracklabel__api__phase1__HeartbeatOut"];
+                    "application/json": components["schemas"]["HeartbeatOut"];
                 };
             };
             /** @description Validation Error */
@@ -3187,7 +3187,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["tracklabel__api__phase1__SubmitOut"];
+                    "application/json": components["schemas"]["SubmitOut"];
                 };
             };
             /** @description Validation Error */
@@ -3249,7 +3249,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["tracklabel__api__phase1__AssignmentOut"];
+                    "application/json": components["schemas"]["AssignmentOut"];
                 };
             };
             /** @description no work left in this campaign */
@@ -3386,7 +3386,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["tracklabel__api__refine__AssignmentOut"];
+                    "application/json": components["schemas"]["RefineAssignmentOut"];
                 };
             };
             /** @description Validation Error */
@@ -3411,7 +3411,7 @@ export interface operations {
         };
         requestBody: {
             content: {
-                "application/json": components["schemas"]["HeartbeatIn"];
+                "application/json": components["schemas"]["RefineHeartbeatIn"];
             };
         };
         responses: {
@@ -3421,7 +3421,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["tracklabel__api__refine__HeartbeatOut"];
+                    "application/json": components["schemas"]["RefineHeartbeatOut"];
                 };
             };
             /** @description Validation Error */
@@ -3488,7 +3488,7 @@ export interface operations {
         };
         requestBody: {
             content: {
-                "application/json": components["schemas"]["SubmitIn"];
+                "application/json": components["schemas"]["RefineSubmitIn"];
             };
         };
         responses: {
@@ -3498,7 +3498,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["tracklabel__api__refine__SubmitOut"];
+                    "application/json": components["schemas"]["RefineSubmitOut"];
                 };
             };
             /** @description Validation Error */
@@ -3668,7 +3668,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["tracklabel__api__refine__AssignmentOut"];
+                    "application/json": components["schemas"]["RefineAssignmentOut"];
                 };
             };
             /** @description nothing left in this queue for you */
