@@ -1,7 +1,7 @@
 """gold videos and their ground truth
 
 Revision ID: 0005
-Revises: 0003
+Revises: 0004
 Create Date: 2026-12-20
 
 Kubric gold (issue 11): which videos have exact ground truth, per campaign copies of them, and
