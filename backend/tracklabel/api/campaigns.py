@@ -8,10 +8,11 @@ from fastapi import APIRouter, Request, status
 from fastapi.responses import Response
 from pydantic import BaseModel, Field
 
-from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep
+from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StoreDep
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import WorkerIn, WorkerOut
 from tracklabel.auth import service as auth_service
+from tracklabel.gold import repository as gold_repository
 from tracklabel.phase1 import campaigns, progress, repository
 from tracklabel.tasks.models import Campaign
 
@@ -27,6 +28,8 @@ class CampaignIn(BaseModel):
     gold_share: float = Field(default=0.0, ge=0, le=1)
     completion_code: str | None = Field(default=None, min_length=1, max_length=64)
     redirect_url: str | None = Field(default=None, max_length=1024)
+    # Imported gold videos mixed in at the gold share (each gets a copy for this campaign).
+    gold_video_ids: list[int] = Field(default_factory=list, max_length=1000)
 
 
 class CampaignPatch(BaseModel):
@@ -46,12 +49,16 @@ class CampaignOut(BaseModel):
     created_at: dt.datetime
     link: str
     video_ids: list[int]
+    gold_video_ids: list[int]
 
 
 class CampaignCreatedOut(CampaignOut):
     tasks: int
     tracks: int
     skipped_tracks: int
+    gold_tasks: int
+    # What could still let a worker tell the gold videos apart (frame size, fps, length).
+    warnings: list[str]
 
 
 class VideoProgressOut(BaseModel):
@@ -63,6 +70,7 @@ class VideoProgressOut(BaseModel):
     slots: int
     slots_submitted: int
     active_leases: int
+    gold: bool
 
 
 class WorkerProgressOut(BaseModel):
@@ -85,6 +93,7 @@ class ProgressOut(BaseModel):
 
 def _out(request: Request, secret: str, session: SessionDep, c: Campaign) -> dict[str, object]:
     token = campaigns.campaign_token(secret, c)
+    copies = {g.video_id: g.source_video_id for g in gold_repository.campaign_copies(session, c.id)}
     return {
         "id": c.id,
         "name": c.name,
@@ -97,7 +106,10 @@ def _out(request: Request, secret: str, session: SessionDep, c: Campaign) -> dic
         "status": c.status,
         "created_at": c.created_at,
         "link": f"{request.base_url}c/{token}",
-        "video_ids": [v.id for v in repository.campaign_videos(session, c.id)],
+        "video_ids": [
+            v.id for v in repository.campaign_videos(session, c.id) if v.id not in copies
+        ],
+        "gold_video_ids": sorted({v for v in copies.values() if v is not None}),
     }
 
 
@@ -108,14 +120,17 @@ def create_campaign(
     admin: AdminUser,
     session: SessionDep,
     settings: SettingsDep,
+    store: StoreDep,
 ) -> CampaignCreatedOut:
     spec = campaigns.CampaignSpec(**body.model_dump())
-    created = campaigns.create_campaign(session, spec, admin.id)
+    created = campaigns.create_campaign(session, spec, admin.id, store)
     return CampaignCreatedOut(
         **_out(request, settings.secret_key, session, created.campaign),
         tasks=created.tasks,
         tracks=created.tracks,
         skipped_tracks=created.skipped_tracks,
+        gold_tasks=created.gold_tasks,
+        warnings=created.warnings,
     )
 
 

@@ -6,7 +6,7 @@ from fastapi import APIRouter, Request, Response
 from fastapi.responses import FileResponse
 from sqlalchemy.orm import Session
 
-from tracklabel.api.deps import CurrentUser, SessionDep, StoreDep, in_one_thread
+from tracklabel.api.deps import CurrentUser, SessionDep, StaffUser, StoreDep, in_one_thread
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import VideoOut
 from tracklabel.auth.models import User
@@ -27,10 +27,10 @@ def _etag_matches(request: Request, etag: str) -> bool:
 
 
 @router.get("/{video_id}")
-def get_video(video_id: int, user: CurrentUser, session: SessionDep) -> VideoOut:
-    video = service.get_video(session, video_id)
-    service.ensure_can_view(session, user, video)
-    return VideoOut.model_validate(video)
+def get_video(video_id: int, _user: StaffUser, session: SessionDep) -> VideoOut:
+    """Staff only: a crowd worker's assignment carries what its page needs, and a video's
+    name, dataset and source would tell a worker which videos are gold."""
+    return VideoOut.model_validate(service.get_video(session, video_id))
 
 
 @router.get(

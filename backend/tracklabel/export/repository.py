@@ -115,9 +115,12 @@ def user_names(session: Session, user_ids: Collection[int]) -> dict[int, str]:
 
 
 def list_videos(session: Session, dataset_id: int) -> list[Video]:
-    return list(
-        session.scalars(select(Video).where(Video.dataset_id == dataset_id).order_by(Video.name))
-    )
+    """The dataset's videos, gold videos left out: their tracks (and the consensus revisions
+    workers made of them) are quality control, never part of an export or its statistics."""
+    from tracklabel.gold.repository import is_gold_video
+
+    stmt = select(Video).where(Video.dataset_id == dataset_id, ~is_gold_video(Video.id))
+    return list(session.scalars(stmt.order_by(Video.name)))
 
 
 def object_boxes(

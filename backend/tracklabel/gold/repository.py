@@ -5,14 +5,14 @@ from __future__ import annotations
 from collections.abc import Collection
 
 from sqlalchemy import ColumnElement, func, select
-from sqlalchemy.orm import Session
+from sqlalchemy.orm import InstrumentedAttribute, Session
 
 from tracklabel.gold.models import GoldTrack, GoldVideo
 from tracklabel.media.models import Dataset, Video
 from tracklabel.tracks.models import Query, Track
 
 
-def is_gold_video(video_id: ColumnElement[int]) -> ColumnElement[bool]:
+def is_gold_video(video_id: InstrumentedAttribute[int]) -> ColumnElement[bool]:
     """A condition: ``video_id`` is a gold video (for other domains' queries)."""
     return select(GoldVideo.video_id).where(GoldVideo.video_id == video_id).exists()
 
@@ -83,3 +83,8 @@ def campaign_copies(session: Session, campaign_id: int) -> list[GoldVideo]:
             .order_by(GoldVideo.video_id)
         )
     )
+
+
+def campaign_has_gold(session: Session, campaign_id: int) -> bool:
+    stmt = select(GoldVideo.video_id).where(GoldVideo.campaign_id == campaign_id).limit(1)
+    return session.scalar(stmt) is not None

@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 import secrets
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from sqlalchemy.orm import Session
 
@@ -13,7 +13,10 @@ from tracklabel.auth import service as auth_service
 from tracklabel.auth import tokens
 from tracklabel.auth.models import User
 from tracklabel.errors import Conflict, InvalidInput, NotFound
+from tracklabel.gold import assign
+from tracklabel.gold import campaigns as gold_campaigns
 from tracklabel.media.models import Video
+from tracklabel.media.storage import MediaStore
 from tracklabel.phase1 import repository
 from tracklabel.phase1.order import phase1_frame_order, segments
 from tracklabel.tasks.models import Campaign, CampaignVideo, Task
@@ -35,6 +38,8 @@ class CampaignSpec:
     gold_share: float = 0.0
     completion_code: str | None = None
     redirect_url: str | None = None
+    # Imported gold videos to mix in (each gets a copy for this campaign; see gold.copies).
+    gold_video_ids: Sequence[int] = ()
 
 
 @dataclass
@@ -43,9 +48,41 @@ class CampaignCreated:
     tasks: int
     tracks: int
     skipped_tracks: int
+    gold_tasks: int = 0
+    warnings: list[str] = field(default_factory=list)
 
 
-def create_campaign(session: Session, spec: CampaignSpec, author_id: int | None) -> CampaignCreated:
+def _phase1_tasks(
+    session: Session, video: Video, campaign: Campaign, spec: CampaignSpec
+) -> tuple[list[Task], int, int]:
+    """(tasks, tracks, skipped tracks) of one video's tracks that need phase 1."""
+    tasks: list[Task] = []
+    n_tracks = skipped = 0
+    for track, query in repository.tracks_needing_phase1(session, video.id):
+        order = phase1_frame_order(query.frame, video.num_frames)
+        if not order:
+            skipped += 1
+            continue
+        n_tracks += 1
+        for i, frames in enumerate(segments(order, spec.segment_length)):
+            tasks.append(
+                Task(
+                    kind="phase1",
+                    campaign_id=campaign.id,
+                    track_id=track.id,
+                    segment_index=i,
+                    frames=frames,
+                    slots=spec.redundancy,
+                )
+            )
+    return tasks, n_tracks, skipped
+
+
+def create_campaign(
+    session: Session, spec: CampaignSpec, author_id: int | None, store: MediaStore | None = None
+) -> CampaignCreated:
+    """A campaign and its phase-1 tasks; with gold videos (``store`` needed to copy them),
+    their copies' tasks are spread between the real ones (gold.assign.interleave)."""
     name = spec.name.strip()
     if not name or len(name) > 128:
         raise InvalidInput("a campaign needs a name of 1 to 128 characters")
@@ -65,6 +102,9 @@ def create_campaign(session: Session, spec: CampaignSpec, author_id: int | None)
         if video is None:
             raise NotFound(f"video {vid} does not exist")
         videos.append(video)
+    gold_chosen = gold_campaigns.check_choice(session, videos, spec.gold_video_ids, spec.gold_share)
+    if gold_chosen and store is None:
+        raise ValueError("create_campaign needs the media store to copy gold videos")
     campaign = Campaign(
         name=name,
         phase=1,
@@ -78,34 +118,36 @@ def create_campaign(session: Session, spec: CampaignSpec, author_id: int | None)
     )
     session.add(campaign)
     session.flush()
-    n_tasks = n_tracks = skipped = 0
+    real: list[Task] = []
+    n_tracks = skipped = 0
     for video in videos:
         session.add(CampaignVideo(campaign_id=campaign.id, video_id=video.id))
-        for track, query in repository.tracks_needing_phase1(session, video.id):
-            order = phase1_frame_order(query.frame, video.num_frames)
-            if not order:
-                skipped += 1
-                continue
-            n_tracks += 1
-            for i, frames in enumerate(segments(order, spec.segment_length)):
-                session.add(
-                    Task(
-                        kind="phase1",
-                        campaign_id=campaign.id,
-                        track_id=track.id,
-                        segment_index=i,
-                        frames=frames,
-                        slots=spec.redundancy,
-                    )
-                )
-                n_tasks += 1
-    if n_tasks == 0:
+        tasks, tracks, skips = _phase1_tasks(session, video, campaign, spec)
+        real += tasks
+        n_tracks += tracks
+        skipped += skips
+    if not real:
         raise InvalidInput(
             "these videos have no tracks that need phase 1 (sample query points first)"
         )
+    gold: list[Task] = []
+    if gold_chosen:
+        assert store is not None
+        for copy in gold_campaigns.make_copies(session, store, gold_chosen, campaign):
+            session.add(CampaignVideo(campaign_id=campaign.id, video_id=copy.id))
+            gold += _phase1_tasks(session, copy, campaign, spec)[0]
     session.flush()
-    log.info("phase1.campaign.created campaign_id=%s tasks=%s", campaign.id, n_tasks)
-    return CampaignCreated(campaign, n_tasks, n_tracks, skipped)
+    # Added in this order, the tasks get their ids in this order.
+    session.add_all(assign.interleave(real, gold))
+    session.flush()
+    warnings = gold_campaigns.tell_warnings(videos, [v for v, _ in gold_chosen])
+    log.info(
+        "phase1.campaign.created campaign_id=%s tasks=%s gold_tasks=%s",
+        campaign.id,
+        len(real),
+        len(gold),
+    )
+    return CampaignCreated(campaign, len(real), n_tracks, skipped, len(gold), warnings)
 
 
 def get_campaign(session: Session, campaign_id: int) -> Campaign:

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from sqlalchemy.orm import Session
 
 from tracklabel.db import utcnow
+from tracklabel.gold import repository as gold_repository
 from tracklabel.phase1 import repository
 from tracklabel.tasks.models import Campaign
 
@@ -25,6 +26,7 @@ class VideoProgress:
     slots: int = 0
     slots_submitted: int = 0
     active_leases: int = 0
+    gold: bool = False  # a campaign copy of a gold video
 
 
 @dataclass
@@ -50,9 +52,9 @@ class CampaignProgress:
 
 def campaign_progress(session: Session, campaign: Campaign) -> CampaignProgress:
     now = utcnow()
-    videos = {
-        v.id: VideoProgress(v.id, v.name) for v in repository.campaign_videos(session, campaign.id)
-    }
+    listed = repository.campaign_videos(session, campaign.id)
+    gold = gold_repository.gold_videos_by_id(session, [v.id for v in listed])
+    videos = {v.id: VideoProgress(v.id, v.name, gold=v.id in gold) for v in listed}
     tasks = repository.campaign_tasks(session, campaign.id)
     task_video = {task.id: video_id for task, video_id in tasks}
     workers: dict[int, WorkerProgress] = {}

@@ -119,29 +119,39 @@ def candidate_tasks(
     now: dt.datetime,
     exclude: Collection[int] = (),
     limit: int = 20,
+    *,
+    gold: bool | None = None,
+    from_id: int | None = None,
+    newest_first: bool = False,
 ) -> list[Task]:
-    """Open tasks with a free slot that this person has never held, oldest first."""
+    """Open tasks with a free slot that this person has never held, oldest first.
+
+    ``gold`` keeps only gold tasks (True) or only real ones (False); ``from_id`` only tasks
+    with an id from there on (or up to it, ``newest_first``). See gold.assign.
+    """
+    from tracklabel.gold.repository import is_gold_video
+
     live = (
         select(func.count(Lease.id))
         .where(Lease.task_id == Task.id, live_condition(now))
         .scalar_subquery()
     )
     mine = select(Lease.id).where(Lease.task_id == Task.id, Lease.user_id == user_id)
-    return list(
-        session.scalars(
-            select(Task)
-            .where(
-                Task.campaign_id == campaign_id,
-                Task.kind == "phase1",
-                Task.status == "open",
-                live < Task.slots,
-                ~mine.exists(),
-                Task.id.not_in(list(exclude)) if exclude else true(),
-            )
-            .order_by(Task.id)
-            .limit(limit)
-        )
+    stmt = select(Task).where(
+        Task.campaign_id == campaign_id,
+        Task.kind == "phase1",
+        Task.status == "open",
+        live < Task.slots,
+        ~mine.exists(),
+        Task.id.not_in(list(exclude)) if exclude else true(),
     )
+    if gold is not None:
+        is_gold = is_gold_video(Track.video_id)
+        stmt = stmt.join(Track, Track.id == Task.track_id).where(is_gold if gold else ~is_gold)
+    if from_id is not None:
+        stmt = stmt.where(Task.id <= from_id if newest_first else Task.id >= from_id)
+    order = Task.id.desc() if newest_first else Task.id
+    return list(session.scalars(stmt.order_by(order).limit(limit)))
 
 
 def lock_task(session: Session, task_id: int) -> Task | None:

@@ -16,6 +16,7 @@ from sqlalchemy.orm import Session
 from tracklabel.auth.models import User
 from tracklabel.db import Database, utcnow
 from tracklabel.errors import Conflict, Forbidden, InvalidInput, NotFound
+from tracklabel.gold import assign
 from tracklabel.media.models import Video
 from tracklabel.phase1 import campaigns, repository, revisions
 from tracklabel.tasks.models import Campaign, Lease, Phase1Answer, Task
@@ -76,7 +77,8 @@ def _claim(session: Session, campaign_id: int, user_id: int) -> int | None:
     # Under contention a batch of candidates can fill up while we wait for their locks:
     # look again past the ones tried until none is left.
     tried: set[int] = set()
-    while candidates := repository.candidate_tasks(session, campaign_id, user_id, now, tried):
+    gold = assign.wants_gold(campaign.gold_share)  # drawn once per new assignment
+    while candidates := assign.candidates(session, campaign, user_id, now, tried, gold):
         for candidate in candidates:
             tried.add(candidate.id)
             task = repository.lock_task(session, candidate.id)

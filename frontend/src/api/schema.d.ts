@@ -782,7 +782,11 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        /** Get Video */
+        /**
+         * Get Video
+         * @description Staff only: a crowd worker's assignment carries what its page needs, and a video's
+         *     name, dataset and source would tell a worker which videos are gold.
+         */
         get: operations["get_video_api_videos__video_id__get"];
         put?: never;
         post?: never;
@@ -1222,6 +1226,10 @@ export interface components {
             created_at: string;
             /** Gold Share */
             gold_share: number;
+            /** Gold Tasks */
+            gold_tasks: number;
+            /** Gold Video Ids */
+            gold_video_ids: number[];
             /** Id */
             id: number;
             /** Lease Seconds */
@@ -1246,6 +1254,8 @@ export interface components {
             tracks: number;
             /** Video Ids */
             video_ids: number[];
+            /** Warnings */
+            warnings: string[];
         };
         /** CampaignIn */
         CampaignIn: {
@@ -1256,6 +1266,8 @@ export interface components {
              * @default 0
              */
             gold_share?: number;
+            /** Gold Video Ids */
+            gold_video_ids?: number[];
             /**
              * Lease Seconds
              * @default 1800
@@ -1289,6 +1301,8 @@ export interface components {
             created_at: string;
             /** Gold Share */
             gold_share: number;
+            /** Gold Video Ids */
+            gold_video_ids: number[];
             /** Id */
             id: number;
             /** Lease Seconds */
@@ -2343,6 +2357,8 @@ export interface components {
         VideoProgressOut: {
             /** Active Leases */
             active_leases: number;
+            /** Gold */
+            gold: boolean;
             /** Name */
             name: string;
             /** Segments */
