@@ -26,6 +26,7 @@ from tracklabel.db import Database
 from tracklabel.errors import DomainError
 from tracklabel.media import service as media_service
 from tracklabel.media.storage import MediaStore
+from tracklabel.queries.coverage import MissingFrames
 from tracklabel.settings import Settings, get_settings
 
 app = typer.Typer(
@@ -128,7 +129,7 @@ def ingest(
         raise fail("--name can only be used with a single path")
     with open_db() as (settings, db), domain_errors():
         store = MediaStore(settings.media_root)
-        options = media_service.IngestOptions(settings.jpeg_quality, settings.max_upload_bytes)
+        options = media_service.IngestOptions.from_settings(settings)
         for path in paths:
             with db.session() as session, progress_bar() as bar:
                 task = bar.add_task(f"ingest {path.name}", total=None)
@@ -164,6 +165,13 @@ def ingest(
 def import_masks(
     video: Annotated[int, typer.Argument(help="video id (as `tracklabel ingest --json` printed)")],
     directory: Annotated[Path, typer.Argument(help="folder of <frame>.png masks")],
+    missing_frames: Annotated[
+        MissingFrames,
+        typer.Option(
+            help="frames that have objects in the current masks but no file here: refuse the "
+            "import, keep their current masks, or clear them"
+        ),
+    ] = MissingFrames.refuse,
 ) -> None:
     """Import object masks (DAVIS / MOSE / LVOS layout: pixel value = object id)."""
     from tracklabel.queries import mask_import
@@ -180,12 +188,15 @@ def import_masks(
                 store,
                 v,
                 directory,
+                missing=missing_frames,
                 progress=lambda done, total: bar.update(task, completed=done),
             )
             summary = [(o.label, o.is_moving, o.frames_present) for o in result.objects]
+    kept = f", kept the current masks of {result.frames_kept}" if result.frames_kept else ""
+    cleared = f", cleared {result.frames_cleared}" if result.frames_cleared else ""
     err.print(
-        f"imported masks for {result.frames_with_masks} of {v.num_frames} frames; "
-        f"{len(summary)} objects",
+        f"imported masks for {result.frames_with_masks} of {v.num_frames} frames{kept}"
+        f"{cleared}; {len(summary)} objects",
         highlight=False,
     )
     for label, moving, present in summary:

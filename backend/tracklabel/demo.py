@@ -73,7 +73,7 @@ def seed(
 ) -> list[str]:
     """Idempotent: what already exists is kept; returns lines to show the user."""
     report = []
-    options = media_service.IngestOptions(settings.jpeg_quality, settings.max_upload_bytes)
+    options = media_service.IngestOptions.from_settings(settings)
     for name, seed_value, frames, width, height in DEMO_VIDEOS:
         with db.session() as session:
             dataset = media_service.get_or_create_dataset(session, DEMO_DATASET)

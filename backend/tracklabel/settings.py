@@ -9,6 +9,8 @@ from typing import Literal
 from pydantic import Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
+from tracklabel.media.images import DEFAULT_MAX_FRAME_PIXELS, DEFAULT_MAX_FRAMES
+
 # Known publicly (it is in the source), so it is only acceptable while developing.
 DEFAULT_SECRET = "tracklabel-development-secret-change-me"
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -24,6 +26,10 @@ class Settings(BaseSettings):
     secret_key: str = DEFAULT_SECRET
     max_upload_bytes: int = Field(default=2 * 1024**3, gt=0)
     jpeg_quality: int = Field(default=92, ge=10, le=100)
+    # Decompression bombs: an image or video declaring more pixels per frame, or a video with
+    # more frames, is refused before it is decoded.
+    max_frame_pixels: int = Field(default=DEFAULT_MAX_FRAME_PIXELS, gt=0)
+    max_frames: int = Field(default=DEFAULT_MAX_FRAMES, gt=0)
     session_days: int = Field(default=14, gt=0)
     frontend_dist: Path = REPO_ROOT / "frontend" / "dist"
     cookie_secure: bool = False

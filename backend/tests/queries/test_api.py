@@ -14,7 +14,7 @@ from fastapi.testclient import TestClient
 from sqlalchemy import func, select
 from typer.testing import CliRunner
 
-from tests import factories
+from tests.queries.conftest import H, T, W
 from tracklabel import cli
 from tracklabel.db import Database, utcnow
 from tracklabel.media import service as media_service
@@ -22,15 +22,6 @@ from tracklabel.media.models import ObjectFrameStat, VideoObject
 from tracklabel.media.storage import MediaStore
 from tracklabel.settings import Settings
 from tracklabel.tracks.models import TrackRevision
-
-W, H, T = 256, 192, 12
-
-
-@pytest.fixture
-def synth_video(db: Database, store: MediaStore, tmp_path: Path) -> tuple[int, Path]:
-    """A synthetic video ingested through the real ingest; returns (video id, masks dir)."""
-    vid, _video, paths = factories.synth_video(db, store, tmp_path, frames=T, width=W, height=H)
-    return vid, paths.masks_dir
 
 
 def zip_dir(folder: Path, rename: dict[str, str] | None = None) -> bytes:

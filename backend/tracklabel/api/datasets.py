@@ -61,7 +61,7 @@ async def upload_video(
             store,
             dataset,
             upload.path,
-            service.IngestOptions(settings.jpeg_quality, settings.max_upload_bytes),
+            service.IngestOptions.from_settings(settings),
             name=upload.name,
             source_name=upload.filename,
             fps=upload.fps,

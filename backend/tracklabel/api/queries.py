@@ -13,6 +13,7 @@ from tracklabel.errors import InvalidInput, NotFound
 from tracklabel.media import service as media_service
 from tracklabel.media.models import VideoObject
 from tracklabel.queries import mask_import, repository, service
+from tracklabel.queries.coverage import MissingFrames
 from tracklabel.queries.sampling import SamplingParams
 from tracklabel.tracks.models import Query
 
@@ -36,6 +37,8 @@ class ObjectOut(BaseModel):
 class MaskImportOut(BaseModel):
     objects: list[ObjectOut]
     frames_with_masks: int
+    frames_kept: int
+    frames_cleared: int
 
 
 class QueryOut(BaseModel):
@@ -144,16 +147,25 @@ async def import_masks(
     session: SessionDep,
     settings: SettingsDep,
     store: StoreDep,
+    missing_frames: MissingFrames = MissingFrames.refuse,
 ) -> MaskImportOut:
-    """Upload a .zip of ``<frame>.png`` masks (pixel value = object id, 0 = background)."""
+    """Upload a .zip of ``<frame>.png`` masks (pixel value = object id, 0 = background).
+
+    A re-import without a file for a frame that has objects now answers 409
+    (``masks_not_covering``, naming the frames) unless ``missing_frames`` is ``keep`` (those
+    frames keep their current masks) or ``clear`` (they become empty)."""
     video = await run_in_threadpool(media_service.get_video, session, video_id)
     async with receive_upload(request, store, settings.max_upload_bytes, {".zip"}) as upload:
         result = await run_in_threadpool(
-            mask_import.import_mask_zip, session, store, video, upload.path
+            lambda: mask_import.import_mask_zip(
+                session, store, video, upload.path, missing=missing_frames
+            )
         )
     return MaskImportOut(
         objects=[object_out(o) for o in result.objects],
         frames_with_masks=result.frames_with_masks,
+        frames_kept=result.frames_kept,
+        frames_cleared=result.frames_cleared,
     )
 
 

@@ -90,7 +90,7 @@ def _run_import(
         def report(what: str, done: int, total: int | None) -> None:
             bar.update(task, description=what, completed=done, total=total)
 
-        options = IngestOptions(settings.jpeg_quality, settings.max_upload_bytes)
+        options = IngestOptions.from_settings(settings)
         with db.session() as session:
             result = run(session, MediaStore(settings.media_root), options, report)
             summary = [(v.name, v.id, v.num_frames, n) for v, n in result.videos]

@@ -8,7 +8,6 @@ from __future__ import annotations
 import hashlib
 import math
 import re
-import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,13 +15,18 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from tracklabel.media import archives
+from tracklabel.media.images import (
+    DEFAULT_MAX_FRAME_PIXELS,
+    DEFAULT_MAX_FRAMES,
+    image_header,
+    size_problem,
+)
+
 VIDEO_SUFFIXES = frozenset({".mp4", ".avi", ".webm", ".mov", ".mkv", ".m4v", ".mpg", ".mpeg"})
 FRAME_NAME_RE = re.compile(r"^(\d+)\.(jpe?g|png)$", re.IGNORECASE)
 DEFAULT_FOLDER_FPS = 30.0
 THUMB_WIDTH = 320
-# One image inside an uploaded archive, uncompressed: far above any real frame or mask (an 8K
-# RGB PNG is ~100 MB), far below what a zip bomb expands to.
-MAX_ARCHIVE_MEMBER_BYTES = 512 * 1024 * 1024
 
 # (frames done, frames expected or None)
 Progress = Callable[[int, int | None], None]
@@ -30,6 +34,16 @@ Progress = Callable[[int, int | None], None]
 
 class DecodeError(Exception):
     """The input cannot be ingested; the message says why, for the person who gave it."""
+
+
+@dataclass(frozen=True)
+class FrameOptions:
+    """How frames are stored, and the limits that keep a small file from costing unbounded
+    memory or disk."""
+
+    jpeg_quality: int = 92
+    max_frame_pixels: int = DEFAULT_MAX_FRAME_PIXELS
+    max_frames: int = DEFAULT_MAX_FRAMES
 
 
 @dataclass
@@ -52,25 +66,43 @@ def _sha256_file(path: Path) -> str:
     return h.hexdigest()
 
 
+def _check_size(size: tuple[int, int], first: tuple[int, int] | None, origin: str) -> None:
+    if first is not None and size != first:
+        raise DecodeError(
+            f"{origin} is {size[0]}×{size[1]} but the first frame is {first[0]}×{first[1]}; "
+            "all frames of a video must have the same size"
+        )
+
+
 class _FrameWriter:
-    def __init__(self, out_dir: Path, quality: int) -> None:
+    def __init__(self, out_dir: Path, options: FrameOptions) -> None:
         self.frames_dir = out_dir / "frames"
         self.frames_dir.mkdir(parents=True, exist_ok=True)
         self.out_dir = out_dir
-        self.params = [cv2.IMWRITE_JPEG_QUALITY, quality]
+        self.options = options
+        self.params = [cv2.IMWRITE_JPEG_QUALITY, options.jpeg_quality]
         self.count = 0
         self.size: tuple[int, int] | None = None
 
+    def check_declared(self, width: int, height: int, origin: str) -> None:
+        """Refuse a frame from the size it declares, before it is decoded."""
+        problem = size_problem(width, height, self.options.max_frame_pixels)
+        if problem is not None:
+            raise DecodeError(f"{origin} {problem}; nothing was stored")
+        _check_size((width, height), self.size, origin)
+
     def write(self, bgr: np.ndarray, origin: str) -> None:
         h, w = bgr.shape[:2]
+        if self.count >= self.options.max_frames:
+            raise DecodeError(
+                f"{origin}: more than {self.options.max_frames} frames, the limit per video "
+                "(TRACKLABEL_MAX_FRAMES); nothing was stored"
+            )
         if self.size is None:
+            self.check_declared(w, h, origin)
             self.size = (w, h)
             self._write_thumbnail(bgr)
-        elif self.size != (w, h):
-            raise DecodeError(
-                f"{origin} is {w}×{h} but the first frame is {self.size[0]}×{self.size[1]}; "
-                "all frames of a video must have the same size"
-            )
+        _check_size((w, h), self.size, origin)
         if not cv2.imwrite(str(self.frames_dir / f"{self.count}.jpg"), bgr, self.params):
             raise DecodeError(f"could not write frame {self.count} to the media directory")
         self.count += 1
@@ -85,7 +117,7 @@ class _FrameWriter:
 
 
 def decode_video_file(
-    path: Path, out_dir: Path, *, quality: int, progress: Progress | None = None
+    path: Path, out_dir: Path, options: FrameOptions, *, progress: Progress | None = None
 ) -> Decoded:
     cap = cv2.VideoCapture(str(path))
     try:
@@ -94,7 +126,11 @@ def decode_video_file(
         header = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
         header_frames = header if header > 0 else None
         fps = float(cap.get(cv2.CAP_PROP_FPS))
-        writer = _FrameWriter(out_dir, quality)
+        writer = _FrameWriter(out_dir, options)
+        width = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH))
+        height = int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
+        if width > 0 and height > 0:  # what the stream declares; checked again on frame 0
+            writer.check_declared(width, height, path.name)
         while True:
             ok, frame = cap.read()
             if not ok or frame is None:
@@ -134,8 +170,40 @@ def decode_video_file(
     )
 
 
+def missing_runs(numbers: list[int]) -> list[tuple[int, int]]:
+    """The runs (first, last) of 0..max(numbers) that ``numbers`` lacks, without expanding
+    them (a name can hold a number of any size)."""
+    runs = []
+    expected = 0
+    for n in sorted(set(numbers)):
+        if n > expected:
+            runs.append((expected, n - 1))
+        expected = n + 1
+    return runs
+
+
+def runs_of(numbers: list[int]) -> list[tuple[int, int]]:
+    """``[3, 7, 8, 9]`` → ``[(3, 3), (7, 9)]``."""
+    runs: list[tuple[int, int]] = []
+    for n in sorted(set(numbers)):
+        if runs and n == runs[-1][1] + 1:
+            runs[-1] = (runs[-1][0], n)
+        else:
+            runs.append((n, n))
+    return runs
+
+
+def describe_runs(runs: list[tuple[int, int]], shown: int = 10) -> str:
+    """``[(3, 3), (7, 9)]`` → ``"3, 7–9"`` (the first ``shown`` runs)."""
+    text = ", ".join(str(a) if a == b else f"{a}–{b}" for a, b in runs[:shown])
+    return text + (f" and {len(runs) - shown} more runs" if len(runs) > shown else "")
+
+
 def list_frame_files(names: list[str], origin: str) -> list[tuple[int, str]]:
-    """(index stem, name) of frame images, sorted by integer stem; other names are ignored."""
+    """(frame index, name) of frame images: the number in the name is the frame index, so the
+    numbers must be 0..T-1 without a gap (a gap is refused, never closed up: closing it would
+    shift every later frame, and the tracks and masks given for them). Other names are ignored.
+    """
     found: dict[int, str] = {}
     for name in names:
         m = FRAME_NAME_RE.match(name)
@@ -147,6 +215,15 @@ def list_frame_files(names: list[str], origin: str) -> list[tuple[int, str]]:
         found[stem] = name
     if not found:
         raise DecodeError(f"{origin} has no frames (expected files named <integer>.jpg or .png)")
+    missing = missing_runs(list(found))
+    if missing:
+        count = sum(b - a + 1 for a, b in missing)
+        hint = "; the files are numbered from 1: number them from 0" if missing == [(0, 0)] else ""
+        raise DecodeError(
+            f"{origin}: no frame numbered {describe_runs(missing)} ({count} missing of "
+            f"0–{max(found)}); the number in a frame's name is its index, so the numbers must "
+            f"run from 0 without gaps{hint}"
+        )
     return sorted(found.items())
 
 
@@ -154,15 +231,19 @@ def _decode_frame_sources(
     items: list[tuple[str, Callable[[], bytes]]],
     origin: str,
     out_dir: Path,
-    quality: int,
+    options: FrameOptions,
     fps: float | None,
     progress: Progress | None,
 ) -> Decoded:
-    writer = _FrameWriter(out_dir, quality)
+    writer = _FrameWriter(out_dir, options)
     h = hashlib.sha256()
     for name, read in items:
         data = read()
         h.update(name.encode() + b"\0" + data)
+        header = image_header(data)
+        if header is None:
+            raise DecodeError(f"{origin}: {name} is not a readable image (not a PNG or JPEG)")
+        writer.check_declared(header.width, header.height, f"{origin}: {name}")
         image = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
         if image is None:
             raise DecodeError(f"{origin}: {name} is not a readable image")
@@ -184,72 +265,55 @@ def _decode_frame_sources(
 def decode_frame_folder(
     folder: Path,
     out_dir: Path,
+    options: FrameOptions,
     *,
-    quality: int,
     fps: float | None = None,
     progress: Progress | None = None,
 ) -> Decoded:
     names = [p.name for p in folder.iterdir() if p.is_file()]
     frames = list_frame_files(names, folder.name)
     items = [(name, (folder / name).read_bytes) for _, name in frames]
-    return _decode_frame_sources(items, folder.name, out_dir, quality, fps, progress)
+    return _decode_frame_sources(items, folder.name, out_dir, options, fps, progress)
 
 
 def decode_frame_zip(
     path: Path,
     out_dir: Path,
+    options: FrameOptions,
     *,
-    quality: int,
     fps: float | None = None,
     progress: Progress | None = None,
 ) -> Decoded:
-    # Members are read by name from the archive, never extracted: no path from the
-    # archive ever reaches the file system.
+    """A zip of one folder of frames (see ``archives`` for which names are refused)."""
     try:
-        archive = zipfile.ZipFile(path)
-    except zipfile.BadZipFile as exc:
-        raise DecodeError(f"{path.name} is not a readable zip archive") from exc
-    with archive:
-        members = {
-            Path(info.filename).name: info
-            for info in archive.infolist()
-            if not info.is_dir() and not Path(info.filename).name.startswith(".")
-        }
-        frames = list_frame_files(list(members), path.name)
+        with archives.open_zip(path, path.name) as archive:
+            members = archives.list_members(
+                archive, path.name, lambda name: FRAME_NAME_RE.match(name) is not None
+            )
+            frames = list_frame_files(list(members), path.name)
 
-        def reader(info: zipfile.ZipInfo) -> Callable[[], bytes]:
-            return lambda: read_archive_member(archive, info, path.name)
+            def reader(member: archives.Member) -> Callable[[], bytes]:
+                return lambda: archives.read_member(archive, member, path.name)
 
-        items = [(name, reader(members[name])) for _, name in frames]
-        try:
-            return _decode_frame_sources(items, path.name, out_dir, quality, fps, progress)
-        except (zipfile.BadZipFile, OSError) as exc:
-            raise DecodeError(f"{path.name}: the archive is damaged ({exc})") from exc
-
-
-def read_archive_member(archive: zipfile.ZipFile, info: zipfile.ZipInfo, origin: str) -> bytes:
-    """A member's bytes, refusing one that would expand beyond any real image."""
-    if info.file_size > MAX_ARCHIVE_MEMBER_BYTES:
-        raise DecodeError(
-            f"{origin}: {Path(info.filename).name} expands to {info.file_size / 1e6:.0f} MB, "
-            f"more than an image can be (limit {MAX_ARCHIVE_MEMBER_BYTES / 1e6:.0f} MB)"
-        )
-    return archive.read(info)
+            items = [(name, reader(members[name])) for _, name in frames]
+            return _decode_frame_sources(items, path.name, out_dir, options, fps, progress)
+    except archives.ArchiveError as exc:
+        raise DecodeError(str(exc)) from exc
 
 
 def decode_any(
     source: Path,
     out_dir: Path,
+    options: FrameOptions,
     *,
-    quality: int,
     fps: float | None = None,
     progress: Progress | None = None,
 ) -> Decoded:
     if source.is_dir():
-        return decode_frame_folder(source, out_dir, quality=quality, fps=fps, progress=progress)
+        return decode_frame_folder(source, out_dir, options, fps=fps, progress=progress)
     if source.suffix.lower() == ".zip":
-        return decode_frame_zip(source, out_dir, quality=quality, fps=fps, progress=progress)
-    decoded = decode_video_file(source, out_dir, quality=quality, progress=progress)
+        return decode_frame_zip(source, out_dir, options, fps=fps, progress=progress)
+    decoded = decode_video_file(source, out_dir, options, progress=progress)
     if fps is not None:
         decoded.fps = fps
     return decoded

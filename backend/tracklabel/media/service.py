@@ -7,6 +7,7 @@ import re
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sqlalchemy.orm import Session
 
@@ -14,9 +15,19 @@ from tracklabel.auth.models import Role, User
 from tracklabel.db import on_rollback
 from tracklabel.errors import Conflict, Forbidden, InvalidInput, NotFound, PayloadTooLarge
 from tracklabel.media import repository
-from tracklabel.media.decode import Decoded, DecodeError, Progress, decode_any
+from tracklabel.media.decode import (
+    Decoded,
+    DecodeError,
+    FrameOptions,
+    Progress,
+    decode_any,
+)
+from tracklabel.media.images import DEFAULT_MAX_FRAME_PIXELS, DEFAULT_MAX_FRAMES
 from tracklabel.media.models import Dataset, Video
 from tracklabel.media.storage import MediaStore
+
+if TYPE_CHECKING:
+    from tracklabel.settings import Settings
 
 log = logging.getLogger(__name__)
 
@@ -27,6 +38,21 @@ NAME_RE = re.compile(r"^[^\x00-\x1f/\\]{1,128}$")
 class IngestOptions:
     jpeg_quality: int
     max_bytes: int
+    max_frame_pixels: int = DEFAULT_MAX_FRAME_PIXELS
+    max_frames: int = DEFAULT_MAX_FRAMES
+
+    @classmethod
+    def from_settings(cls, settings: Settings) -> IngestOptions:
+        return cls(
+            settings.jpeg_quality,
+            settings.max_upload_bytes,
+            settings.max_frame_pixels,
+            settings.max_frames,
+        )
+
+    @property
+    def frames(self) -> FrameOptions:
+        return FrameOptions(self.jpeg_quality, self.max_frame_pixels, self.max_frames)
 
 
 @dataclass
@@ -191,9 +217,7 @@ def store_frames(
 
     key, staging = store.new_staging_dir()
     try:
-        decoded = decode_any(
-            source, staging, quality=options.jpeg_quality, fps=fps, progress=progress
-        )
+        decoded = decode_any(source, staging, options.frames, fps=fps, progress=progress)
     except DecodeError as exc:
         shutil.rmtree(staging, ignore_errors=True)
         raise InvalidInput(str(exc), code="not_decodable") from exc

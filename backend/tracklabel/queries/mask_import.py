@@ -1,4 +1,11 @@
-"""Importing a video's object masks (DAVIS / MOSE / LVOS layout) and their statistics."""
+"""Importing a video's object masks (DAVIS / MOSE / LVOS layout) and their statistics.
+
+A re-import replaces the video's masks. When it has no file for a frame whose current mask
+shows an object, it would silently empty that frame (one stray PNG once replaced every mask of
+a video), so it is refused unless the caller says what to do with those frames: keep their
+current masks (``MissingFrames.keep``: the import updates the frames it has) or clear them
+(``MissingFrames.clear``: the import is the whole new set).
+"""
 
 from __future__ import annotations
 
@@ -7,7 +14,6 @@ import re
 import shutil
 import tempfile
 import uuid
-import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,12 +24,22 @@ from sqlalchemy import insert
 from sqlalchemy.orm import Session
 
 from tracklabel.db import on_commit, on_rollback, utcnow
-from tracklabel.errors import InvalidInput
-from tracklabel.media.decode import DecodeError, read_archive_member
+from tracklabel.errors import Conflict, InvalidInput
+from tracklabel.media import archives
+from tracklabel.media.decode import describe_runs, runs_of
 from tracklabel.media.models import ObjectFrameStat, Video, VideoObject
 from tracklabel.media.storage import MediaStore
 from tracklabel.queries import repository
-from tracklabel.queries.masks import MaskError, ObjectTrackStats, object_stats, validate_mask_dir
+from tracklabel.queries.coverage import NOT_COVERING, MissingFrames
+from tracklabel.queries.masks import (
+    LabelMask,
+    MaskError,
+    MaskSet,
+    ObjectTrackStats,
+    load_mask_png,
+    object_stats,
+    validate_mask_dir,
+)
 
 log = logging.getLogger(__name__)
 
@@ -34,7 +50,9 @@ Progress = Callable[[int, int], None]
 @dataclass
 class MaskImportResult:
     objects: list[VideoObject]
-    frames_with_masks: int
+    frames_with_masks: int  # files in the import
+    frames_kept: int = 0  # frames whose current masks were kept (MissingFrames.keep)
+    frames_cleared: int = 0  # frames with objects that the import emptied (MissingFrames.clear)
 
 
 def centroid_shift(stats: ObjectTrackStats) -> float:
@@ -60,6 +78,8 @@ class PreparedMasks:
     staging: Path
     stats: dict[int, ObjectTrackStats]
     files: int
+    kept: int = 0
+    cleared: int = 0
 
 
 def import_mask_dir(
@@ -68,13 +88,44 @@ def import_mask_dir(
     video: Video,
     directory: Path,
     *,
+    missing: MissingFrames = MissingFrames.refuse,
     moving_threshold: float = 0.001,
     progress: Progress | None = None,
 ) -> MaskImportResult:
-    """Validate every PNG first, then store masks and statistics; on any error nothing changes."""
-    size = (video.num_frames, video.width, video.height)
-    prepared = prepare_masks(session, store, video.storage_key, size, directory, progress=progress)
+    """Validate every PNG first, then store masks and statistics; on any error nothing changes.
+    Frames with objects now that the import has no file for are handled as ``missing`` says."""
+    mask_set = _validate(directory, (video.num_frames, video.width, video.height))
+    uncovered = [
+        t for t in repository.frames_with_objects(session, video.id) if t not in mask_set.files
+    ]
+    if uncovered and missing == MissingFrames.refuse:
+        raise Conflict(_not_covering_message(mask_set, uncovered), code=NOT_COVERING)
+    kept = (
+        {t: store.mask_path(video.storage_key, t) for t in uncovered}
+        if missing == MissingFrames.keep
+        else {}
+    )
+    prepared = _stage(session, store, video.storage_key, mask_set, kept, progress)
+    prepared.cleared = len(uncovered) if missing == MissingFrames.clear else 0
     return apply_masks(session, store, video, prepared, moving_threshold=moving_threshold)
+
+
+def _not_covering_message(mask_set: MaskSet, uncovered: list[int]) -> str:
+    files = len(mask_set.files)
+    return (
+        f"the import has masks for {files} frame{'s' if files != 1 else ''}, but "
+        f"{len(uncovered)} other frame{'s' if len(uncovered) != 1 else ''} with objects in the "
+        f"current masks would lose them: {describe_runs(runs_of(uncovered))}. Choose whether "
+        "they keep their current masks or are cleared (missing_frames: keep or clear)"
+    )
+
+
+def _validate(directory: Path, size: tuple[int, int, int]) -> MaskSet:
+    num_frames, width, height = size
+    try:
+        return validate_mask_dir(directory, num_frames, width, height)
+    except MaskError as exc:
+        raise InvalidInput(exc.message, code="invalid_masks") from exc
 
 
 def prepare_masks(
@@ -89,18 +140,30 @@ def prepare_masks(
     """Validate and stage the masks of the video stored under ``storage_key`` (``size`` =
     frames, width, height) without writing to the database; the staging folder goes if
     ``session``'s transaction rolls back."""
-    num_frames, width, height = size
-    try:
-        mask_set = validate_mask_dir(directory, num_frames, width, height)
-    except MaskError as exc:
-        raise InvalidInput(exc.message, code="invalid_masks") from exc
+    return _stage(session, store, storage_key, _validate(directory, size), {}, progress)
 
+
+def _stage(
+    session: Session,
+    store: MediaStore,
+    storage_key: str,
+    mask_set: MaskSet,
+    kept: dict[int, Path],
+    progress: Progress | None,
+) -> PreparedMasks:
+    """Write the normalised masks (``kept``: frame → current mask file, used where the import
+    has none) next to the frames, with their statistics."""
+    num_frames = mask_set.num_frames
     staging = store.video_dir(storage_key) / f"masks.new-{uuid.uuid4().hex[:8]}"
     staging.mkdir(parents=True)
     try:
         masks = []
         for t in range(num_frames):
-            mask = mask_set.mask(t)
+            mask: LabelMask
+            if t in kept:
+                mask = load_mask_png(kept[t], (mask_set.width, mask_set.height))
+            else:
+                mask = mask_set.mask(t)
             _write_normalised(mask, staging / f"{t}.png")
             masks.append(mask)
             if progress is not None:
@@ -114,7 +177,7 @@ def prepare_masks(
         raise
     session.connection()  # a transaction to roll back, so that the callback below runs
     on_rollback(session, lambda: shutil.rmtree(staging, ignore_errors=True))
-    return PreparedMasks(staging, stats, len(mask_set.files))
+    return PreparedMasks(staging, stats, len(mask_set.files), kept=len(kept))
 
 
 def apply_masks(
@@ -136,7 +199,7 @@ def apply_masks(
         len(objects),
         sum(o.is_moving for o in objects),
     )
-    return MaskImportResult(objects, prepared.files)
+    return MaskImportResult(objects, prepared.files, prepared.kept, prepared.cleared)
 
 
 def _swap_in(session: Session, store: MediaStore, video: Video, staging: Path) -> None:
@@ -206,32 +269,29 @@ def import_mask_zip(
     video: Video,
     archive: Path,
     *,
+    missing: MissingFrames = MissingFrames.refuse,
     progress: Progress | None = None,
 ) -> MaskImportResult:
-    """A zip of ``<frame>.png`` masks (folders inside are ignored: only file names count)."""
+    """A zip of ``<frame>.png`` masks in one folder (see ``media.archives`` for the names it
+    refuses)."""
+    origin = "the masks archive"
     try:
-        zf = zipfile.ZipFile(archive)
-    except zipfile.BadZipFile as exc:
-        raise InvalidInput("the masks must be a .zip of PNG files", code="invalid_masks") from exc
-    with zf, tempfile.TemporaryDirectory(dir=store.root) as tmp:
-        seen: dict[str, str] = {}
-        for info in zf.infolist():
-            name = Path(info.filename).name
-            if info.is_dir() or name.startswith(".") or not name.lower().endswith(".png"):
-                continue
-            if not SAFE_PNG_NAME.match(name):
-                raise InvalidInput(f"mask file name {name!r} is not allowed", code="invalid_masks")
-            if name in seen:
-                raise InvalidInput(
-                    f"{seen[name]} and {info.filename} have the same name", code="invalid_masks"
-                )
-            seen[name] = info.filename
-            # Written under our own temporary folder by its validated base name only.
-            try:
-                data = read_archive_member(zf, info, archive.name)
-            except DecodeError as exc:
-                raise InvalidInput(str(exc), code="invalid_masks") from exc
-            (Path(tmp) / name).write_bytes(data)
-        if not seen:
-            raise InvalidInput("the archive holds no PNG masks", code="invalid_masks")
-        return import_mask_dir(session, store, video, Path(tmp), progress=progress)
+        with (
+            archives.open_zip(archive, origin) as zf,
+            tempfile.TemporaryDirectory(dir=store.root) as tmp,
+        ):
+            members = archives.list_members(zf, origin, lambda n: n.lower().endswith(".png"))
+            if not members:
+                raise InvalidInput("the archive holds no PNG masks", code="invalid_masks")
+            for name, member in members.items():
+                if not SAFE_PNG_NAME.match(name):
+                    raise InvalidInput(
+                        f"mask file name {name!r} is not allowed", code="invalid_masks"
+                    )
+                # Written under our own temporary folder by its validated base name only.
+                (Path(tmp) / name).write_bytes(archives.read_member(zf, member, origin))
+            return import_mask_dir(
+                session, store, video, Path(tmp), missing=missing, progress=progress
+            )
+    except archives.ArchiveError as exc:
+        raise InvalidInput(str(exc), code="invalid_masks") from exc

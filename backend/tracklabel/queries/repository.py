@@ -29,6 +29,18 @@ def delete_frame_stats(session: Session, object_ids: Sequence[int]) -> None:
         session.execute(delete(ObjectFrameStat).where(ObjectFrameStat.object_id.in_(object_ids)))
 
 
+def frames_with_objects(session: Session, video_id: int) -> list[int]:
+    """The frames where the video's current masks show at least one object, ascending."""
+    rows = session.scalars(
+        select(ObjectFrameStat.frame)
+        .join(VideoObject, VideoObject.id == ObjectFrameStat.object_id)
+        .where(VideoObject.video_id == video_id)
+        .distinct()
+        .order_by(ObjectFrameStat.frame)
+    )
+    return list(rows)
+
+
 def frame_stat(session: Session, object_id: int, frame: int) -> ObjectFrameStat | None:
     return session.scalar(
         select(ObjectFrameStat).where(

@@ -1,4 +1,5 @@
 import { request, upload, type UploadProgress } from "./client";
+import { ApiError } from "./errors";
 
 /**
  * Object masks and query points of a video (backend/tracklabel/api/queries.py). Like types.ts,
@@ -29,6 +30,22 @@ export interface VideoObject {
 export interface MaskImportResult {
   objects: VideoObject[];
   frames_with_masks: number;
+  /** Frames the import had no file for that kept their current masks (missing_frames=keep). */
+  frames_kept: number;
+  /** Frames with objects that the import emptied (missing_frames=clear). */
+  frames_cleared: number;
+}
+
+/**
+ * What a re-import does with frames that have objects now but no file in the zip. Without a
+ * choice the server refuses such an import (409 `masks_not_covering`, naming the frames).
+ */
+export type MissingFrames = "keep" | "clear";
+export const MASKS_NOT_COVERING = "masks_not_covering";
+
+/** The server refused a re-import that has no file for frames with objects now. */
+export function isNotCovering(error: unknown): error is ApiError {
+  return error instanceof ApiError && error.code === MASKS_NOT_COVERING;
 }
 
 /** QueryOut. x, y in video px (pixel (i, j) has its centre at (j + 0.5, i + 0.5)). */
@@ -129,10 +146,17 @@ export interface QueryPatch {
 export const queriesApi = {
   objects: (videoId: Id) => request<VideoObject[]>(`/api/videos/${enc(videoId)}/objects`),
   list: (videoId: Id) => request<QueryPoint[]>(`/api/videos/${enc(videoId)}/queries`),
-  importMasks: (videoId: Id, file: File, onProgress?: (p: UploadProgress) => void, signal?: AbortSignal) => {
+  importMasks: (
+    videoId: Id,
+    file: File,
+    missingFrames?: MissingFrames,
+    onProgress?: (p: UploadProgress) => void,
+    signal?: AbortSignal,
+  ) => {
     const form = new FormData();
     form.append("file", file, file.name);
-    return upload<MaskImportResult>(`/api/videos/${enc(videoId)}/masks`, form, onProgress, signal);
+    const query = missingFrames ? `?missing_frames=${missingFrames}` : "";
+    return upload<MaskImportResult>(`/api/videos/${enc(videoId)}/masks${query}`, form, onProgress, signal);
   },
   sample: (videoId: Id, body: SamplingParams) =>
     request<SamplingResult>(`/api/videos/${enc(videoId)}/sampling`, { method: "POST", body }),

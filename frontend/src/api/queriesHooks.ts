@@ -3,6 +3,7 @@ import type { UploadProgress } from "./client";
 import {
   queriesApi,
   type BoxSamplingParams,
+  type MissingFrames,
   type NewQuery,
   type QueryPatch,
   type QueryPoint,
@@ -39,7 +40,8 @@ function useInvalidateVideo(videoId: Id) {
 export function useImportMasks(videoId: Id, onProgress: (p: UploadProgress) => void) {
   const invalidate = useInvalidateVideo(videoId);
   return useMutation({
-    mutationFn: (file: File) => queriesApi.importMasks(videoId, file, onProgress),
+    mutationFn: ({ file, missingFrames }: { file: File; missingFrames?: MissingFrames }) =>
+      queriesApi.importMasks(videoId, file, missingFrames, onProgress),
     // New masks can change objects, and the object (and bbox) under each query.
     onSuccess: invalidate,
   });

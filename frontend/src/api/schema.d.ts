@@ -848,6 +848,10 @@ export interface paths {
         /**
          * Import Masks
          * @description Upload a .zip of ``<frame>.png`` masks (pixel value = object id, 0 = background).
+         *
+         *     A re-import without a file for a frame that has objects now answers 409
+         *     (``masks_not_covering``, naming the frames) unless ``missing_frames`` is ``keep`` (those
+         *     frames keep their current masks) or ``clear`` (they become empty).
          */
         post: operations["import_masks_api_videos__video_id__masks_post"];
         delete?: never;
@@ -1595,11 +1599,22 @@ export interface components {
         };
         /** MaskImportOut */
         MaskImportOut: {
+            /** Frames Cleared */
+            frames_cleared: number;
+            /** Frames Kept */
+            frames_kept: number;
             /** Frames With Masks */
             frames_with_masks: number;
             /** Objects */
             objects: components["schemas"]["ObjectOut"][];
         };
+        /**
+         * MissingFrames
+         * @description What a re-import does with frames that have objects now but no file in the import:
+         *     refuse the import (the default), keep their current masks, or clear them.
+         * @enum {string}
+         */
+        MissingFrames: "refuse" | "keep" | "clear";
         /** ObjectOut */
         ObjectOut: {
             /** Color */
@@ -4112,7 +4127,9 @@ export interface operations {
     };
     import_masks_api_videos__video_id__masks_post: {
         parameters: {
-            query?: never;
+            query?: {
+                missing_frames?: components["schemas"]["MissingFrames"];
+            };
             header?: never;
             path: {
                 video_id: number;
