@@ -9,6 +9,8 @@ import { synthZips, uploadFrames, type SynthSpec } from "../helpers/synth";
 const here = path.dirname(fileURLToPath(import.meta.url));
 const python = path.join(here, "..", "..", ".venv", "bin", "python");
 const SPEC: SynthSpec = { seed: 4, frames: 12, width: 320, height: 192 };
+// An import is an upload plus decoding on the server, slower when the suite runs in parallel.
+const IMPORT_MS = 30_000;
 
 /** The masks zip reduced to its frame-0 member (a "stray" zip that covers one frame). */
 function onlyFrameZero(masks: Buffer): Buffer {
@@ -46,6 +48,7 @@ test("a mask re-import that lacks frames asks before emptying them, and keeps th
   await maskForm.getByRole("button", { name: "Import masks" }).click();
   await expect(page.getByRole("status").filter({ hasText: "Imported" })).toContainText(
     `from ${String(SPEC.frames)} mask frames.`,
+    { timeout: IMPORT_MS },
   );
   const before = await objectFrames(request, video.id);
   expect(before.length).toBe(3);
@@ -54,7 +57,9 @@ test("a mask re-import that lacks frames asks before emptying them, and keeps th
   await file.setInputFiles({ name: "stray.zip", mimeType: "application/zip", buffer: onlyFrameZero(masks) });
   await maskForm.getByRole("button", { name: "Import masks" }).click();
   const choice = page.getByRole("alert", { name: "Masks would be lost" });
-  await expect(choice).toContainText(`masks for 1 frame, but ${String(SPEC.frames - 1)} other frames with objects`);
+  await expect(choice).toContainText(`masks for 1 frame, but ${String(SPEC.frames - 1)} other frames with objects`, {
+    timeout: IMPORT_MS,
+  });
   await expect(choice).toContainText(`1–${String(SPEC.frames - 1)}`);
   expect(await objectFrames(request, video.id)).toEqual(before); // nothing changed yet
   const shots = process.env.SHOTS_DIR_MASKS;
@@ -73,6 +78,7 @@ test("a mask re-import that lacks frames asks before emptying them, and keeps th
   await choice.getByRole("button", { name: "Keep their current masks" }).click();
   await expect(page.getByRole("status").filter({ hasText: "Imported" })).toContainText(
     `from 1 mask frames; ${String(SPEC.frames - 1)} other frames kept their masks.`,
+    { timeout: IMPORT_MS },
   );
   await expect(choice).toBeHidden();
   expect(await objectFrames(request, video.id)).toEqual(before); // frame 0's new mask is the old one
@@ -80,9 +86,10 @@ test("a mask re-import that lacks frames asks before emptying them, and keeps th
   // Clear: the one-file zip becomes the whole set.
   await file.setInputFiles({ name: "stray.zip", mimeType: "application/zip", buffer: onlyFrameZero(masks) });
   await maskForm.getByRole("button", { name: "Import masks" }).click();
-  await choice.getByRole("button", { name: "Clear them" }).click();
+  await choice.getByRole("button", { name: "Clear them" }).click({ timeout: IMPORT_MS });
   await expect(page.getByRole("status").filter({ hasText: "Imported" })).toContainText(
     `${String(SPEC.frames - 1)} other frames were cleared.`,
+    { timeout: IMPORT_MS },
   );
   const after = await objectFrames(request, video.id);
   expect(after.every((n) => n <= 1) && after.some((n) => n === 1)).toBe(true);
