@@ -1,0 +1,210 @@
+"""Track assist on the server: proposals for a span of a stored video (engine.py does the maths).
+
+Only the frames of the span are read, decoded straight to grayscale (flow needs no colour) by a
+small thread pool (OpenCV's JPEG decoder releases the GIL), and each is cropped at once to a
+window around the track: the keyframes' bounding box grown by a margin that scales with the
+distance the point travels. Lucas–Kanade then works on small images. If a chain is cut near the
+edge of the window (the point went further than the margin allowed), that part of the span is
+computed again on whole frames: the window saves time, it does not cut tracks short.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from tracklabel.assist.engine import Gray, Keyframe, Mode, SpanProposal, Status, propose
+from tracklabel.errors import InvalidInput, NotFound
+from tracklabel.media.models import Video
+from tracklabel.media.storage import MediaStore
+
+MAX_SPAN_FRAMES = 500
+MIN_MARGIN = 256
+DECODE_THREADS = 4
+
+_pool = ThreadPoolExecutor(max_workers=DECODE_THREADS, thread_name_prefix="assist-decode")
+
+
+@dataclass(frozen=True)
+class Window:
+    """A crop of the frames: columns x0..x1, rows y0..y1 (end-exclusive), video pixels."""
+
+    x0: int
+    y0: int
+    x1: int
+    y1: int
+
+    @classmethod
+    def whole(cls, width: int, height: int) -> Window:
+        return cls(0, 0, width, height)
+
+    def crop(self, image: Gray) -> Gray:
+        return image[self.y0 : self.y1, self.x0 : self.x1]
+
+
+@dataclass(frozen=True)
+class AssistResult:
+    start: int
+    end: int
+    mode: Mode
+    xy: NDArray[np.float32]
+    """[L, 2] for frames start..end; NaN where no position is proposed."""
+    status: NDArray[np.uint8]
+    """[L] engine.Status codes."""
+    not_filled: list[tuple[int, int, str]]
+    """(first, last keyframe, reason) of the sub-spans left unfilled."""
+    window: Window | None
+    seconds: float
+
+
+def search_window(keys: Sequence[Keyframe], width: int, height: int) -> Window:
+    """The keyframes' bounding box grown by max(MIN_MARGIN, the longest hop between them)."""
+    xs = [k.x for k in keys if k.visible]
+    ys = [k.y for k in keys if k.visible]
+    if not xs:
+        return Window.whole(width, height)
+    pts = np.array([[k.x, k.y] for k in keys if k.visible])
+    hop = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).max()) if len(pts) > 1 else 0.0
+    margin = max(MIN_MARGIN, math.ceil(hop))
+    return Window(
+        max(0, math.floor(min(xs)) - margin),
+        max(0, math.floor(min(ys)) - margin),
+        min(width, math.ceil(max(xs)) + margin + 1),
+        min(height, math.ceil(max(ys)) + margin + 1),
+    )
+
+
+def _decode(path: Path, t: int, window: Window, size: tuple[int, int]) -> Gray:
+    decoded = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if decoded is None or decoded.shape != (size[1], size[0]):
+        raise NotFound(f"frame {t} is missing or damaged in the media directory")
+    # A copy, so the whole decoded frame is freed at once.
+    gray: Gray = np.asarray(decoded, dtype=np.uint8)
+    return np.ascontiguousarray(window.crop(gray))
+
+
+def read_frames(
+    store: MediaStore, video: Video, start: int, end: int, window: Window
+) -> list[Gray]:
+    """Frames start..end as grayscale crops to ``window``, decoded in parallel."""
+    size = (video.width, video.height)
+    paths = [store.frame_path(video.storage_key, t) for t in range(start, end + 1)]
+    jobs = [
+        _pool.submit(_decode, path, t, window, size)
+        for t, path in zip(range(start, end + 1), paths, strict=True)
+    ]
+    return [job.result() for job in jobs]
+
+
+def check_keyframes(keyframes: Sequence[Keyframe], video: Video) -> list[Keyframe]:
+    """Keyframes in frame order; InvalidInput for a frame outside the video, a frame given twice
+    or a visible point outside the image."""
+    seen: set[int] = set()
+    for k in keyframes:
+        if not 0 <= k.frame < video.num_frames:
+            raise InvalidInput(
+                f"keyframe {k.frame} is outside the video (0..{video.num_frames - 1})"
+            )
+        if k.frame in seen:
+            raise InvalidInput(f"frame {k.frame} is given twice as a keyframe")
+        seen.add(k.frame)
+        if not (math.isfinite(k.x) and math.isfinite(k.y)):
+            raise InvalidInput(f"keyframe {k.frame}: x and y must be finite numbers")
+        if k.visible and not (0 <= k.x < video.width and 0 <= k.y < video.height):
+            raise InvalidInput(
+                f"keyframe {k.frame}: ({k.x}, {k.y}) is outside the {video.width}×{video.height} "
+                "frame"
+            )
+    return sorted(keyframes, key=lambda k: k.frame)
+
+
+def span_keyframes(keyframes: Sequence[Keyframe], start: int, end: int) -> list[Keyframe]:
+    """The keyframes of start..end, which must both be keyframes (InvalidInput otherwise)."""
+    if not start < end:
+        raise InvalidInput(f"a span runs from one keyframe to a later one, got {start}..{end}")
+    if end - start + 1 > MAX_SPAN_FRAMES:
+        raise InvalidInput(
+            f"a span of {end - start + 1} frames is longer than the {MAX_SPAN_FRAMES} assist "
+            "computes at once: add a keyframe in between"
+        )
+    inside = [k for k in keyframes if start <= k.frame <= end]
+    frames = {k.frame for k in inside}
+    for t in (start, end):
+        if t not in frames:
+            raise InvalidInput(f"frame {t} is not a keyframe: a span starts and ends at keyframes")
+    return inside
+
+
+FrameReader = Callable[[int, int, Window], list[Gray]]
+"""(first frame, last frame, window) → those frames, grayscale, cropped to the window."""
+
+
+def propose_span(
+    read: FrameReader,
+    width: int,
+    height: int,
+    keys: Sequence[Keyframe],
+    start: int,
+    end: int,
+    mode: Mode,
+) -> tuple[list[SpanProposal], Window | None]:
+    """One proposal per pair of consecutive keyframes of ``keys`` (checked, in frame order,
+    from ``start`` to ``end``); flow reads the frames through ``read``."""
+    pairs = list(itertools.pairwise(keys))
+    if mode is Mode.linear or not any(a.visible and b.visible for a, b in pairs):
+        # Linear, or only spans with a hidden end: no frame is needed.
+        return [propose([], a, b, mode) for a, b in pairs], None
+    window = search_window(keys, width, height)
+    frames = read(start, end, window)
+    parts = [
+        propose(
+            frames[a.frame - start : b.frame - start + 1], a, b, mode, origin=(window.x0, window.y0)
+        )
+        for a, b in pairs
+    ]
+    whole = Window.whole(width, height)
+    if window != whole:
+        for i, part in enumerate(parts):
+            if part.near_edge:
+                a, b = pairs[i]
+                parts[i] = propose(read(a.frame, b.frame, whole), a, b, mode)
+    return parts, window
+
+
+def assist_span(
+    store: MediaStore,
+    video: Video,
+    keyframes: Sequence[Keyframe],
+    span: tuple[int, int],
+    mode: Mode,
+) -> AssistResult:
+    """Proposals for every frame of ``span`` (two keyframes of ``keyframes``), each sub-span
+    between consecutive keyframes on its own, from the video's stored frames."""
+    began = time.perf_counter()
+    start, end = span
+    keys = span_keyframes(check_keyframes(keyframes, video), start, end)
+
+    def read(first: int, last: int, window: Window) -> list[Gray]:
+        return read_frames(store, video, first, last, window)
+
+    parts, window = propose_span(read, video.width, video.height, keys, start, end, mode)
+    n = end - start + 1
+    xy = np.full((n, 2), np.nan, dtype=np.float32)
+    status = np.full(n, Status.not_filled, dtype=np.uint8)
+    not_filled = []
+    for part in parts:
+        rows = slice(part.start - start, part.end - start + 1)
+        xy[rows], status[rows] = part.xy, part.status
+        if part.reason is not None:
+            not_filled.append((part.start, part.end, part.reason))
+    seconds = time.perf_counter() - began
+    return AssistResult(start, end, mode, xy, status, not_filled, window, seconds)
