@@ -16,7 +16,7 @@
 2. Speed. A 1080p synthetic video ingested into a media folder; ``assist_span`` (reading and
    decoding the stored JPEGs, as the API does) on spans of 100 frames. Target: well under a
    second.
-Usage: ``.venv/bin/python bench/bench_assist.py [--seeds 4] [--quick]``.
+Usage: ``.venv/bin/python bench/bench_assist.py [--seeds 3] [--quick]``.
 """
 
 from __future__ import annotations
@@ -211,7 +211,7 @@ def speed_1080p(tmp: Path, spans: int) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--seeds", type=int, default=4)
+    parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--quick", action="store_true", help="2 seeds, no real-looking video")
     args = parser.parse_args()
     seeds = 2 if args.quick else args.seeds
