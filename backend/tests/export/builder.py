@@ -113,7 +113,9 @@ def _add_video(
             )
             s.add(rough)
             s.flush()
-            meta = {"machine_frames": [2, 3]} if i == 0 else {}
+            # Track 0: frames 3, 4 are an assist's unconfirmed proposals, 8, 9 confirmed ones
+            # (the point is hidden at 3 and visible at 4, 8 and 9 in both videos).
+            meta = {"machine_frames": [3, 4], "confirmed_frames": [8, 9]} if i == 0 else {}
             refined = TrackRevision(
                 track_id=track.id,
                 phase=2,

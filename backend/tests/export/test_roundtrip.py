@@ -116,8 +116,10 @@ def test_itto_layout(built: BuiltDataset, db: Database, store: MediaStore, tmp_p
     assert [t["row"] for t in tracks[: len(arrays[0])]] == list(range(len(arrays[0])))
     first = tracks[0]
     assert first["phase"] == 2 and first["annotators"] == ["Crowd Worker", "expert"]
-    assert first["machine_frames"] == [2, 3]  # from the revision's meta
-    assert "machine_frames" not in tracks[1]
+    assert first["machine_frames"] == [3, 4]  # from the revision's meta
+    assert first["confirmed_frames"] == [8, 9]
+    assert "machine_frames" not in tracks[1] and "confirmed_frames" not in tracks[1]
+    assert "unlabelled_frames" not in first  # unconfirmed frames are kept by default
     objects = [t["object_id"] for t in tracks]
     assert objects == [int(synth.point_object_ids[i]) or None for i in order]
     for n in (0, order.index(2)):
@@ -176,7 +178,7 @@ def test_tapvid_pickle(
         data = pickle.load(f)
     assert list(data) == ["alpha", "beta"]
     for name, entry in data.items():
-        assert set(entry) == {"video", "points", "occluded"}
+        assert set(entry) == {"video", "points", "occluded", "provenance"}
         video, points, occluded = entry["video"], entry["points"], entry["occluded"]
         assert video.dtype == np.uint8 and video.shape == (T, H, W, 3)
         synth = built.videos[name].synth
@@ -202,7 +204,7 @@ def test_csv_rows(built: BuiltDataset, db: Database, store: MediaStore, tmp_path
     assert len(rows) == plan.num_tracks * T
     assert list(rows[0]) == [
         "video", "track_id", "kind", "object_id", "frame", "x", "y", "visible", "phase",
-        "revision_id",
+        "revision_id", "provenance",
     ]  # fmt: skip
     tracks = sidecar_tracks(root, "alpha")
     itto = np.concatenate(

@@ -227,8 +227,25 @@ def bad_pickles(tmp_path: Path) -> list[tuple[str, Path, str]]:
     case("not-a-dict", "b: holds a list, not a dict with 'video', 'points', 'occluded'", [1])
     case(
         "keys",
-        "b: has the keys 'occluded', 'points', 'query_points', 'video', expected exactly",
+        "b: has the keys 'occluded', 'points', 'query_points', 'video', expected 'video', "
+        "'points', 'occluded' (and optionally 'provenance')",
         {**good, "query_points": np.zeros((3, 3), np.float32)},
+    )
+    shape = list(good["occluded"].shape)
+    case(
+        "provenance-shape",
+        f"b: 'provenance' must be integers of shape {shape} like 'occluded'",
+        {**good, "provenance": np.zeros((1, 1), np.uint8)},
+    )
+    case(
+        "provenance-dtype",
+        "b: 'provenance' must be integers",
+        {**good, "provenance": np.zeros(shape, np.float32)},
+    )
+    case(
+        "provenance-code",
+        "b: 'provenance' holds codes other than 0, 1, 2",
+        {**good, "provenance": np.full(shape, 3, np.uint8)},
     )
     case(
         "not-an-array", "b: 'points' is a list, not a numpy array", changed(points=points.tolist())

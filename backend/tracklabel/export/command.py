@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from tracklabel.export.plan import ExportPlan
-from tracklabel.export.policy import RevisionPolicy
+from tracklabel.export.policy import RevisionPolicy, Unconfirmed
 from tracklabel.export.service import ExportFormat
 
 if TYPE_CHECKING:
@@ -49,7 +49,13 @@ def _report_skipped(plan: ExportPlan) -> None:
         err.print(f"  … and {len(plan.skipped) - SHOWN_SKIPPED} more", highlight=False)
 
 
-def export_command(dataset: str, out: Path, fmt: ExportFormat, revision: RevisionPolicy) -> None:
+def export_command(
+    dataset: str,
+    out: Path,
+    fmt: ExportFormat,
+    revision: RevisionPolicy,
+    unconfirmed: Unconfirmed = Unconfirmed.keep,
+) -> None:
     from tracklabel.cli import domain_errors, err, open_db, progress_bar
     from tracklabel.export import service
     from tracklabel.media.storage import MediaStore
@@ -57,7 +63,8 @@ def export_command(dataset: str, out: Path, fmt: ExportFormat, revision: Revisio
     with open_db() as (settings, db), domain_errors():
         store = MediaStore(settings.media_root)
         with db.session() as session:
-            plan = service.plan_export(session, service.find_dataset(session, dataset), revision)
+            found = service.find_dataset(session, dataset)
+            plan = service.plan_export(session, found, revision, unconfirmed)
         with progress_bar() as bar:
             task = bar.add_task(f"export {plan.dataset_name}", total=plan.total_frames)
             path = service.export_to_path(
@@ -71,7 +78,8 @@ def export_command(dataset: str, out: Path, fmt: ExportFormat, revision: Revisio
     _report_skipped(plan)
     err.print(
         f"exported {plan.num_tracks} tracks of {len(plan.videos)} videos "
-        f"({fmt.value}, --revision {revision.value}) to {path}",
+        f"({fmt.value}, --revision {revision.value}, --unconfirmed {unconfirmed.value}) "
+        f"to {path}",
         highlight=False,
     )
 
@@ -176,9 +184,16 @@ def register(app: typer.Typer) -> None:
                 "phase (accepted); the newest (newest); the newest of one phase (phaseN)"
             ),
         ] = RevisionPolicy.accepted,
+        unconfirmed: Annotated[
+            Unconfirmed,
+            typer.Option(
+                help="frames an assist proposed and nobody confirmed: exported like the rest "
+                "(keep) or left out, marked not labelled (omit)"
+            ),
+        ] = Unconfirmed.keep,
     ) -> None:
         """Export a dataset: ITTO layout, TAP-Vid pickle or CSV (FORMATS.md)."""
-        export_command(dataset, out, fmt, revision)
+        export_command(dataset, out, fmt, revision, unconfirmed)
 
     @app.command("import-itto")
     def import_itto_cli(

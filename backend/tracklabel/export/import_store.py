@@ -43,7 +43,8 @@ class ImportTrack:
     query_xy: tuple[float, float]
     phase: int
     annotators: tuple[str, ...] = ()
-    machine_frames: tuple[int, ...] | None = None
+    # The revision's provenance entries (tracks/provenance.py provenance_meta).
+    provenance: Mapping[str, list[int]] = field(default_factory=dict)
     # Where the track came from, kept in the revision's meta["imported_from"].
     source_ids: Mapping[str, str | int] = field(default_factory=dict)
 
@@ -186,8 +187,7 @@ def store_tracks(
             "imported_from": {"video": source_video, **row.source_ids},
             "annotators": list(row.annotators),
         }
-        if row.machine_frames is not None:
-            meta["machine_frames"] = list(row.machine_frames)
+        meta.update(row.provenance)
         revisions.append(
             TrackRevision(
                 track_id=track.id,

@@ -53,6 +53,12 @@ from tracklabel.media.service import StoredFrames
 from tracklabel.media.storage import MediaStore
 from tracklabel.queries import mask_import
 from tracklabel.queries.mask_import import PreparedMasks
+from tracklabel.tracks.provenance import (
+    CONFIRMED_KEY,
+    UNCONFIRMED_KEY,
+    provenance_array,
+    provenance_meta,
+)
 
 log = logging.getLogger(__name__)
 
@@ -116,12 +122,14 @@ def _sidecar_track(
     annotators = entry.get("annotators", [])
     if not isinstance(annotators, list) or not all(isinstance(a, str) for a in annotators):
         raise _bad(video, f"{where} annotators must be a list of names")
-    machine = entry.get("machine_frames")
-    t = gt.num_frames
-    if machine is not None and (
-        not isinstance(machine, list) or not all(_is_int(f) and 0 <= f < t for f in machine)
-    ):
-        raise _bad(video, f"{where} machine_frames must be frame indices in [0, {t})")
+    lists = {key: entry.get(key, []) for key in (UNCONFIRMED_KEY, CONFIRMED_KEY)}
+    for key, value in lists.items():
+        if not isinstance(value, list):
+            raise _bad(video, f"{where} {key} must be a list of frame indices")
+    try:
+        codes = provenance_array(gt.num_frames, lists[UNCONFIRMED_KEY], lists[CONFIRMED_KEY])
+    except ValueError as exc:
+        raise _bad(video, f"{where}: {exc}") from None
     ids = {key: str(entry[key]) for key in ("track_id", "revision_id") if entry.get(key)}
     label = int(gt.object_ids[k])
     return ImportTrack(
@@ -131,7 +139,7 @@ def _sidecar_track(
         query_xy=query_xy,
         phase=int(phase),
         annotators=tuple(annotators),
-        machine_frames=tuple(machine) if machine is not None else None,
+        provenance=provenance_meta(codes),
         source_ids=ids,
     )
 

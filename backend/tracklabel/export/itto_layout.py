@@ -29,11 +29,23 @@ from tracklabel.evaluation.itto import KINDS
 from tracklabel.export.arrays import itto_array
 from tracklabel.export.plan import ExportPlan, VideoArrays, VideoPlan
 from tracklabel.media.storage import MediaStore
+from tracklabel.tracks.provenance import Provenance
 
 Advance = Callable[[int], None]
 
 COLUMN3 = "1.0 at the track's query frame, 0.0 elsewhere"
 OCCLUDED_XY = "occluded frames carry the last visible position, or the query point before any"
+PROVENANCE_NOTE = (
+    "per frame: human, confirmed (an assist's proposal a person confirmed) or unconfirmed (an "
+    "assist's proposal nobody confirmed); sidecar machine_frames / confirmed_frames, CSV column "
+    "provenance, TAP-Vid key provenance (uint8: 0 human, 1 confirmed, 2 unconfirmed)"
+)
+KEPT_NOTE = "unconfirmed proposals are exported like every other frame (see provenance)"
+OMITTED_NOTE = (
+    "unconfirmed proposals are left out: not visible (x, y carried as for occluded frames) in "
+    "the ITTO and TAP-Vid arrays, listed per track as unlabelled_frames in the sidecar, and "
+    "without a row in the CSV"
+)
 
 
 @dataclass(frozen=True)
@@ -62,10 +74,31 @@ def _read(path: Path, what: str) -> bytes:
         raise NotFound(f"{what} is missing from the media directory ({exc.strerror})") from exc
 
 
-def sidecar(video: VideoPlan) -> dict[str, Any]:
+def _frames(mask: np.ndarray) -> list[int]:
+    return [int(t) for t in np.flatnonzero(mask)]
+
+
+def provenance_entries(arrays: VideoArrays, k: int, omitted: bool) -> dict[str, list[int]]:
+    """Track ``k``'s provenance for the sidecar: ``machine_frames`` (unconfirmed proposals) and
+    ``confirmed_frames`` when there are any, and with unconfirmed frames left out,
+    ``unlabelled_frames``: the frames whose visibility 0 means "not labelled", not occluded."""
+    codes = arrays.provenance[k]
+    out = {}
+    unconfirmed = _frames(codes == Provenance.unconfirmed)
+    if unconfirmed:
+        out["machine_frames"] = unconfirmed
+    confirmed = _frames(codes == Provenance.confirmed)
+    if confirmed:
+        out["confirmed_frames"] = confirmed
+    if omitted:
+        out["unlabelled_frames"] = _frames(arrays.omitted[k])
+    return out
+
+
+def sidecar(video: VideoPlan, arrays: VideoArrays, omitted: bool) -> dict[str, Any]:
     rows = {kind: 0 for kind in KINDS}
     tracks = []
-    for track in video.tracks:
+    for k, track in enumerate(video.tracks):
         entry: dict[str, Any] = {
             "kind": track.kind,
             "row": rows[track.file_kind],
@@ -77,9 +110,7 @@ def sidecar(video: VideoPlan) -> dict[str, Any]:
             "phase": track.phase,
             "annotators": list(track.annotators),
         }
-        if track.machine_frames is not None:
-            # Frames an assist proposed and nobody confirmed; every other frame is confirmed.
-            entry["machine_frames"] = list(track.machine_frames)
+        entry.update(provenance_entries(arrays, k, omitted))
         rows[track.file_kind] += 1
         tracks.append(entry)
     v = video.video
@@ -105,7 +136,11 @@ def annotation_arrays(video: VideoPlan, arrays: VideoArrays) -> dict[str, np.nda
 
 
 def _video_entries(
-    store: MediaStore, video: VideoPlan, arrays: VideoArrays, advance: Advance | None
+    store: MediaStore,
+    video: VideoPlan,
+    arrays: VideoArrays,
+    advance: Advance | None,
+    omitted: bool,
 ) -> Iterator[Entry]:
     v = video.video
     digest = hashlib.sha256()
@@ -128,7 +163,7 @@ def _video_entries(
     folder = f"annotations/{v.name}"
     for kind, array in annotation_arrays(video, arrays).items():
         yield Entry(f"{folder}/{v.name}_{kind}.npy", [_npy_bytes(array)])
-    yield Entry(f"{folder}/{v.name}_tracks.json", [_json_bytes(sidecar(video))])
+    yield Entry(f"{folder}/{v.name}_tracks.json", [_json_bytes(sidecar(video, arrays, omitted))])
     if v.has_masks:
         for t in range(v.num_frames):
             data = _read(store.mask_path(v.storage_key, t), f"mask {t} of {v.name}")
@@ -150,7 +185,13 @@ def manifest(plan: ExportPlan, fmt: str) -> dict[str, Any]:
             {"video": s.video, "track_id": str(s.track_id), "reason": s.reason}
             for s in plan.skipped
         ],
-        "notes": {"column_3": COLUMN3, "occluded_xy": OCCLUDED_XY},
+        "unconfirmed": "omitted" if plan.omit_unconfirmed else "kept",
+        "notes": {
+            "column_3": COLUMN3,
+            "occluded_xy": OCCLUDED_XY,
+            "provenance": PROVENANCE_NOTE,
+            "unconfirmed": OMITTED_NOTE if plan.omit_unconfirmed else KEPT_NOTE,
+        },
     }
 
 
@@ -161,7 +202,7 @@ def itto_entries(
     advance: Advance | None = None,
 ) -> Iterator[Entry]:
     for video, video_arrays in arrays:
-        yield from _video_entries(store, video, video_arrays, advance)
+        yield from _video_entries(store, video, video_arrays, advance, plan.omit_unconfirmed)
     yield manifest_entry(plan, "itto")
 
 

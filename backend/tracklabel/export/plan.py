@@ -12,6 +12,7 @@ from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 from sqlalchemy.orm import Session
 
 from tracklabel.errors import InvalidInput
@@ -28,6 +29,13 @@ from tracklabel.export.policy import (
 )
 from tracklabel.media.models import Dataset, Video
 from tracklabel.tracks.points import decode_points
+from tracklabel.tracks.provenance import (
+    CONFIRMED_KEY,
+    UNCONFIRMED_KEY,
+    Provenance,
+    ProvenanceArray,
+    frame_provenance,
+)
 
 
 def file_kind(kind: str) -> str:
@@ -73,6 +81,17 @@ class TrackPlan:
     phase: int
     annotators: tuple[str, ...]
     machine_frames: tuple[int, ...] | None
+    confirmed_frames: tuple[int, ...] | None
+
+    def provenance(self, num_frames: int) -> ProvenanceArray:
+        """Per-frame codes (tracks/provenance.py) of the chosen revision."""
+        return frame_provenance(
+            {
+                UNCONFIRMED_KEY: list(self.machine_frames or ()),
+                CONFIRMED_KEY: list(self.confirmed_frames or ()),
+            },
+            num_frames,
+        )
 
     @property
     def file_kind(self) -> str:
@@ -97,6 +116,8 @@ class ExportPlan:
     dataset_id: int
     dataset_name: str
     policy: RevisionPolicy
+    # Leave out the frames an assist proposed and nobody confirmed (see load_arrays).
+    omit_unconfirmed: bool = False
     videos: list[VideoPlan] = field(default_factory=list)
     skipped: list[SkippedTrack] = field(default_factory=list)
 
@@ -145,6 +166,7 @@ def _plan_video(
             phase=pick.phase,
             annotators=tuple(annotators),
             machine_frames=pick.machine_frames,
+            confirmed_frames=pick.confirmed_frames,
         )
         chosen.append((KINDS.index(plan.file_kind), plan))
     # A stable sort keeps query creation order within each file (the import preserves it).
@@ -152,9 +174,11 @@ def _plan_video(
     return VideoPlan(VideoInfo.of(video), [p for _, p in chosen]), skipped
 
 
-def build_plan(session: Session, dataset: Dataset, policy: RevisionPolicy) -> ExportPlan:
+def build_plan(
+    session: Session, dataset: Dataset, policy: RevisionPolicy, *, omit_unconfirmed: bool = False
+) -> ExportPlan:
     _check_path_name(dataset.name, "dataset")
-    plan = ExportPlan(dataset.id, dataset.name, policy)
+    plan = ExportPlan(dataset.id, dataset.name, policy, omit_unconfirmed)
     for video in repository.list_videos(session, dataset.id):
         _check_path_name(video.name, "video")
         video_plan, skipped = _plan_video(session, video, policy)
@@ -167,9 +191,14 @@ def build_plan(session: Session, dataset: Dataset, policy: RevisionPolicy) -> Ex
 class VideoArrays:
     xy: Float32Array  # [N, T, 2] with occluded frames carried (arrays.carry_occluded)
     visible: BoolArray  # [N, T]
+    provenance: NDArray[np.uint8]  # [N, T] tracks/provenance.py codes
+    omitted: BoolArray  # [N, T] frames left out (exported as not visible, not labelled)
 
 
-def load_arrays(session: Session, video: VideoPlan) -> VideoArrays:
+def load_arrays(session: Session, video: VideoPlan, omit_unconfirmed: bool = False) -> VideoArrays:
+    """The video's tracks as exported. With ``omit_unconfirmed``, every frame whose position an
+    assist proposed and nobody confirmed is left out: not visible, its position carried like
+    an occluded frame's, and marked in ``omitted`` so each format can say "not labelled"."""
     t = video.video.num_frames
     stored = repository.revision_points(session, [tr.revision_id for tr in video.tracks])
     points = np.zeros((len(video.tracks), t, 3), dtype=np.float32)
@@ -187,8 +216,10 @@ def load_arrays(session: Session, video: VideoPlan) -> VideoArrays:
         except ValueError as exc:
             raise InvalidInput(f"revision {track.revision_id}: {exc}") from exc
     query_xy = np.array([tr.query_xy for tr in video.tracks], dtype=np.float32).reshape(-1, 2)
-    xy, visible = carry_occluded(points[..., :2], points[..., 2] > 0.5, query_xy)
-    return VideoArrays(xy, visible)
+    codes = np.array([tr.provenance(t) for tr in video.tracks], dtype=np.uint8).reshape(-1, t)
+    omitted = (codes == Provenance.unconfirmed) & omit_unconfirmed
+    xy, visible = carry_occluded(points[..., :2], (points[..., 2] > 0.5) & ~omitted, query_xy)
+    return VideoArrays(xy, visible, codes, omitted)
 
 
 SessionFactory = Callable[[], AbstractContextManager[Session]]
@@ -202,5 +233,5 @@ def iter_arrays(
     (on SQLite, keep the WAL from being checkpointed) for as long as the client takes."""
     for video in plan.videos:
         with sessions() as session:
-            arrays = load_arrays(session, video)
+            arrays = load_arrays(session, video, plan.omit_unconfirmed)
         yield video, arrays

@@ -32,6 +32,14 @@ class RevisionPolicy(enum.StrEnum):
         return int(self.value[-1]) if self.value.startswith("phase") else None
 
 
+class Unconfirmed(enum.StrEnum):
+    """What an export does with frames an assist proposed and nobody confirmed (the
+    ``--unconfirmed`` option and the ``unconfirmed`` query parameter)."""
+
+    keep = "keep"  # exported like every other frame; the provenance says which they are
+    omit = "omit"  # left out: not visible in the arrays, listed as unlabelled, no CSV row
+
+
 @dataclass(frozen=True)
 class RevisionInfo:
     """What the choice needs of a revision (its points are loaded only once it is chosen)."""
@@ -44,7 +52,9 @@ class RevisionInfo:
     author_id: int | None = None
     # Names kept in the revision's meta by an import (the authors are not users here).
     recorded_annotators: tuple[str, ...] = ()
+    # Provenance (tracks/provenance.py): unconfirmed and confirmed assist proposals.
     machine_frames: tuple[int, ...] | None = None
+    confirmed_frames: tuple[int, ...] | None = None
 
 
 def _newest_key(r: RevisionInfo) -> tuple[dt.datetime, int]:

@@ -12,6 +12,7 @@ from tracklabel.auth.models import User
 from tracklabel.export.policy import RevisionInfo
 from tracklabel.media.models import ObjectFrameStat, Video, VideoObject
 from tracklabel.tracks.models import Query, Track, TrackRevision
+from tracklabel.tracks.provenance import CONFIRMED_KEY, UNCONFIRMED_KEY
 
 
 @dataclass(frozen=True)
@@ -84,7 +85,8 @@ def list_revision_infos(session: Session, video_id: int) -> list[RevisionInfo]:
                 parent_id=parent,
                 author_id=author,
                 recorded_annotators=_tuple_of_str(meta.get("annotators")),
-                machine_frames=_frames(meta.get("machine_frames")),
+                machine_frames=_frames(meta.get(UNCONFIRMED_KEY)),
+                confirmed_frames=_frames(meta.get(CONFIRMED_KEY)),
             )
         )
     return out

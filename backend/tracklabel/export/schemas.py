@@ -47,6 +47,14 @@ class DatasetRef(BaseModel):
     name: str
 
 
+class ProvenanceFramesOut(BaseModel):
+    """Frames per provenance (tracklabel.tracks.provenance)."""
+
+    human: int
+    confirmed: int
+    unconfirmed: int
+
+
 class VideoStatsOut(BaseModel):
     video_id: int
     name: str
@@ -56,13 +64,16 @@ class VideoStatsOut(BaseModel):
     has_masks: bool
     skipped_tracks: int
     stats: StatsOut
+    provenance_frames: ProvenanceFramesOut
 
 
 class DatasetStatsOut(BaseModel):
     dataset: DatasetRef
     revision_policy: Literal["accepted", "newest", "phase1", "phase2", "phase3"]
+    unconfirmed: Literal["keep", "omit"]
     skipped_tracks: int
     motion_bucket_labels: list[str]  # the keys of motion_buckets, in bucket order
     definitions: dict[str, str]  # what each figure means, for tooltips and captions
     overall: StatsOut
+    provenance_frames: ProvenanceFramesOut
     videos: list[VideoStatsOut]

@@ -18,7 +18,7 @@ from sqlalchemy.orm import Session
 from tracklabel.errors import Conflict, NotFound
 from tracklabel.export.itto_layout import Advance, Entry, itto_entries, manifest_entry
 from tracklabel.export.plan import ExportPlan, SessionFactory, build_plan, iter_arrays
-from tracklabel.export.policy import RevisionPolicy
+from tracklabel.export.policy import RevisionPolicy, Unconfirmed
 from tracklabel.export.sinks import replacing, stream_writer, stream_zip, write_directory
 from tracklabel.export.table import csv_chunks
 from tracklabel.export.tapvid import tapvid_items, write_tapvid_pickle
@@ -43,12 +43,18 @@ def find_dataset(session: Session, name: str) -> Dataset:
     return dataset
 
 
-def plan_export(session: Session, dataset: Dataset, policy: RevisionPolicy) -> ExportPlan:
-    plan = build_plan(session, dataset, policy)
+def plan_export(
+    session: Session,
+    dataset: Dataset,
+    policy: RevisionPolicy,
+    unconfirmed: Unconfirmed = Unconfirmed.keep,
+) -> ExportPlan:
+    plan = build_plan(session, dataset, policy, omit_unconfirmed=unconfirmed is Unconfirmed.omit)
     log.info(
-        "export.planned dataset_id=%s policy=%s videos=%s tracks=%s skipped=%s",
+        "export.planned dataset_id=%s policy=%s unconfirmed=%s videos=%s tracks=%s skipped=%s",
         dataset.id,
         policy.value,
+        unconfirmed.value,
         len(plan.videos),
         plan.num_tracks,
         len(plan.skipped),
@@ -128,13 +134,14 @@ def download(
     dataset_id: int,
     fmt: ExportFormat,
     policy: RevisionPolicy,
+    unconfirmed: Unconfirmed = Unconfirmed.keep,
 ) -> Download:
     """A streamed download: ITTO and CSV as a zip (ITTO under a ``<dataset>/`` folder, so that it
     unpacks to a root that ``import-itto`` names after the dataset), TAP-Vid as the bare .pkl,
     which is what the TAP-Vid code opens (the frames inside are raw pixels either way).
 
     The plan is made in ``session``; the points are read while streaming, in ``sessions()``."""
-    plan = plan_export(session, media_service.get_dataset(session, dataset_id), policy)
+    plan = plan_export(session, media_service.get_dataset(session, dataset_id), policy, unconfirmed)
     check_media(store, plan)
     arrays = iter_arrays(sessions, plan)
     name = plan.dataset_name

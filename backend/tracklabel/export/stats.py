@@ -21,13 +21,14 @@ from tracklabel.export.plan import (
     VideoPlan,
     iter_arrays,
 )
-from tracklabel.export.policy import RevisionPolicy
+from tracklabel.export.policy import RevisionPolicy, Unconfirmed
 from tracklabel.export.service import plan_export
 from tracklabel.media.service import get_dataset
 from tracklabel.metrics.bor import FrameBoxes
 from tracklabel.metrics.partitions import MOTION_BUCKETS
 from tracklabel.metrics.stats import DatasetStats, VideoTracks, compute_dataset_stats
 from tracklabel.queries import repository as query_repository
+from tracklabel.tracks.provenance import NAMES, counts
 
 
 def stored_boxes(session: Session, video: VideoInfo) -> list[FrameBoxes]:
@@ -84,17 +85,38 @@ DEFINITIONS = {
     "units as frame_to_start",
     "bor": "bounding-box occlusion rate from the masks: video BOR = overlap / union of the "
     "objects' boxes per frame, averaged; object BOR = share of a box covered by other boxes",
+    "provenance_frames": "frames of the tracks by provenance: human, confirmed (an assist's "
+    "proposal a person confirmed), unconfirmed (an assist's proposal nobody confirmed); with "
+    "unconfirmed=omit every other figure leaves the unconfirmed frames out (as not visible)",
 }
 
 
-def stats_report(session: Session, dataset_id: int, policy: RevisionPolicy) -> dict[str, Any]:
-    """The whole dataset and each video, with the definitions, for the admin page's charts."""
-    plan = plan_export(session, get_dataset(session, dataset_id), policy)
+def provenance_frames(arrays: VideoArrays) -> dict[str, int]:
+    """Frames of the exported tracks per provenance (human / confirmed / unconfirmed)."""
+    return counts(arrays.provenance)
+
+
+def stats_report(
+    session: Session,
+    dataset_id: int,
+    policy: RevisionPolicy,
+    unconfirmed: Unconfirmed = Unconfirmed.keep,
+) -> dict[str, Any]:
+    """The whole dataset and each video, with the definitions, for the admin page's charts.
+
+    Split by provenance: the frame counts per provenance, and with ``unconfirmed=omit`` the
+    statistics of the tracks without the frames an assist proposed and nobody confirmed
+    (left out as the export leaves them out: as not visible)."""
+    plan = plan_export(session, get_dataset(session, dataset_id), policy, unconfirmed)
     rows: list[dict[str, Any]] = []
     tracks: list[VideoTracks] = []
+    total = dict.fromkeys(NAMES, 0)
     for video, arrays in iter_arrays(lambda: nullcontext(session), plan):
         vt = video_tracks(session, video, arrays)
         tracks.append(vt)
+        frames = provenance_frames(arrays)
+        for name, n in frames.items():
+            total[name] += n
         v = video.video
         rows.append(
             {
@@ -106,14 +128,17 @@ def stats_report(session: Session, dataset_id: int, policy: RevisionPolicy) -> d
                 "has_masks": v.has_masks,
                 "skipped_tracks": sum(s.video == v.name for s in plan.skipped),
                 "stats": compute_dataset_stats([vt]).to_json_dict(),
+                "provenance_frames": frames,
             }
         )
     return {
         "dataset": {"id": plan.dataset_id, "name": plan.dataset_name},
         "revision_policy": plan.policy.value,
+        "unconfirmed": unconfirmed.value,
         "skipped_tracks": len(plan.skipped),
         "motion_bucket_labels": list(MOTION_BUCKETS),
         "definitions": DEFINITIONS,
         "overall": compute_dataset_stats(tracks).to_json_dict(),
+        "provenance_frames": total,
         "videos": rows,
     }

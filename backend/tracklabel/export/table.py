@@ -1,9 +1,11 @@
 """CSV export (FORMATS.md "CSV"): one row per (track, frame), written one video at a time.
 
-Columns ``video, track_id, kind, object_id, frame, x, y, visible, phase, revision_id``; x and y
-are the exported positions (occluded frames carried, as in the ITTO files) printed as the
-shortest decimal that reads back to the same float32; ``object_id`` is empty without an object;
-``visible`` is 1 or 0; ``kind`` is the query kind (manual stays manual).
+Columns ``video, track_id, kind, object_id, frame, x, y, visible, phase, revision_id,
+provenance``; x and y are the exported positions (occluded frames carried, as in the ITTO files)
+printed as the shortest decimal that reads back to the same float32; ``object_id`` is empty
+without an object; ``visible`` is 1 or 0; ``kind`` is the query kind (manual stays manual);
+``provenance`` is ``human``, ``confirmed`` or ``unconfirmed`` (tracks/provenance.py). With
+unconfirmed frames left out, their rows are not written: a row per labelled (track, frame).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import io
 from collections.abc import Callable, Iterable, Iterator
 
 from tracklabel.export.plan import VideoArrays, VideoPlan
+from tracklabel.tracks.provenance import NAMES
 
 COLUMNS = (
     "video",
@@ -25,6 +28,7 @@ COLUMNS = (
     "visible",
     "phase",
     "revision_id",
+    "provenance",
 )
 
 
@@ -41,6 +45,7 @@ def csv_chunks(
         visible = data.visible.astype(int)
         for k, track in enumerate(video.tracks):
             obj = "" if track.object_label is None else track.object_label
+            codes = data.provenance[k]
             writer.writerows(
                 (
                     name,
@@ -53,8 +58,10 @@ def csv_chunks(
                     visible[k, f],
                     track.phase,
                     track.revision_id,
+                    NAMES[codes[f]],
                 )
                 for f in range(t)
+                if not data.omitted[k, f]
             )
         yield buf.getvalue().encode()
         buf.seek(0)

@@ -1,7 +1,13 @@
 """TAP-Vid pickle export (FORMATS.md "TAP-Vid pickle").
 
 ``{video_name: {'video': uint8[T, H, W, 3] RGB, 'points': float32[N, T, 2] in [0, 1] (x / W,
-y / H), 'occluded': bool[N, T]}}``, pickle protocol 4, tracks in the ITTO concatenated order.
+y / H), 'occluded': bool[N, T], 'provenance': uint8[N, T]}}``, pickle protocol 4, tracks in the
+ITTO concatenated order. ``provenance`` (0 human, 1 confirmed, 2 unconfirmed proposal,
+tracks/provenance.py) is Tracklabel's addition inside each video's dict: the TAP-Vid and
+CoTracker loaders iterate the outer dict's keys as video names and index each video by key, so
+an extra key per video breaks neither (an extra key in the outer dict would). With unconfirmed
+frames left out, those frames are ``occluded`` and keep provenance 2, which is how a reader
+tells "not labelled" from "occluded".
 
 The pickle is written as the videos come: the outer dict pickles as ``dict()`` plus its items
 drawn from an iterator, and the pickler runs in fast mode (no memo). With a memo the pickler
@@ -56,6 +62,7 @@ def tapvid_items(
                 "video": read_video_rgb(store, video, advance),
                 "points": tapvid_points(data.xy, v.width, v.height),
                 "occluded": ~data.visible,
+                "provenance": data.provenance,
             },
         )
 

@@ -19,6 +19,8 @@ order. TAP-Vid holds less than Tracklabel stores, so:
 - frames: written as PNG (lossless) into a temporary folder and ingested like any frame
   folder, so they are re-encoded as JPEG like every ingest. The fps is ``fps`` if given, else
   the ingest's default for frame folders;
+- provenance: an optional ``provenance`` key per video (uint8 [N, T]: 0 human, 1 confirmed,
+  2 unconfirmed proposal), which Tracklabel's export adds, is kept in the revisions' meta;
 - only uint8 frames are accepted (the official ``tapvid_davis.pkl`` has uint8 videos); float
   frames are refused rather than guessed to be in [0, 1] or [-1, 1]. Visible points must be
   finite and in [0, 1], which catches a pickle written in pixels.
@@ -59,11 +61,13 @@ from tracklabel.media import service as media_service
 from tracklabel.media.service import StoredFrames
 from tracklabel.media.storage import MediaStore
 from tracklabel.safe_pickle import load_arrays_only
+from tracklabel.tracks.provenance import Provenance, provenance_meta
 
 log = logging.getLogger(__name__)
 
 CODE = "invalid_tapvid"
 KEYS = ("video", "points", "occluded")
+PROVENANCE_KEY = "provenance"
 KIND = "manual"
 SOURCE = "import-tapvid"
 
@@ -116,9 +120,12 @@ def _arrays(name: str, entry: object) -> tuple[np.ndarray, np.ndarray, np.ndarra
     expected = ", ".join(repr(k) for k in KEYS)
     if not isinstance(entry, dict):
         raise _bad(f"{name}: holds a {type(entry).__name__}, not a dict with {expected}")
-    if set(entry) != set(KEYS):
+    if not set(KEYS) <= set(entry) <= {*KEYS, PROVENANCE_KEY}:
         got = ", ".join(sorted(repr(k) for k in entry))
-        raise _bad(f"{name}: has the keys {got or 'none'}, expected exactly {expected}")
+        raise _bad(
+            f"{name}: has the keys {got or 'none'}, expected {expected} "
+            f"(and optionally {PROVENANCE_KEY!r})"
+        )
     for key in KEYS:
         if not isinstance(entry[key], np.ndarray):
             raise _bad(f"{name}: {key!r} is a {type(entry[key]).__name__}, not a numpy array")
@@ -177,6 +184,7 @@ def _video(name: object, entry: object) -> TapVidVideo:
     first = np.argmax(visible, axis=1)
     query_xy = pixels[np.arange(n), first]
     xy, _ = carry_occluded(pixels, visible, query_xy)
+    codes = _provenance(name, entry, visible.shape)
     tracks = [
         ImportTrack(
             kind=KIND,
@@ -184,11 +192,25 @@ def _video(name: object, entry: object) -> TapVidVideo:
             query_frame=int(first[k]),
             query_xy=(float(query_xy[k, 0]), float(query_xy[k, 1])),
             phase=DEFAULT_PHASE,
+            provenance=provenance_meta(codes[k]),
             source_ids={"row": k},
         )
         for k in range(n)
     ]
     return TapVidVideo(name, frames, xy, visible, tracks)
+
+
+def _provenance(name: str, entry: object, shape: tuple[int, int]) -> NDArray[np.uint8]:
+    """The optional per-frame provenance of the tracks (all human without the key)."""
+    assert isinstance(entry, dict)
+    if PROVENANCE_KEY not in entry:
+        return np.zeros(shape, np.uint8)
+    codes = entry[PROVENANCE_KEY]
+    if not isinstance(codes, np.ndarray) or codes.dtype.kind not in "ui" or codes.shape != shape:
+        raise _bad(f"{name}: 'provenance' must be integers of shape {list(shape)} like 'occluded'")
+    if codes.size and not np.isin(codes, list(Provenance)).all():
+        raise _bad(f"{name}: 'provenance' holds codes other than 0, 1, 2")
+    return codes.astype(np.uint8)
 
 
 def read_pickle(path: Path) -> list[TapVidVideo]:

@@ -231,6 +231,9 @@ export interface paths {
          * Export Dataset
          * @description ITTO layout or CSV as a zip, TAP-Vid as the .pkl, streamed as it is written.
          *
+         *     ``unconfirmed=omit`` leaves out the frames an assist proposed and nobody confirmed (not
+         *     visible in the arrays and listed as ``unlabelled_frames`` in the ITTO sidecar, no CSV row).
+         *
          *     Which tracks were left out (no revision for the policy) is in the ``export.json`` of the zips
          *     and, for every format, in the ``X-Tracklabel-Skipped-Tracks`` header (a count).
          */
@@ -252,7 +255,8 @@ export interface paths {
         };
         /**
          * Dataset Stats
-         * @description The paper's dataset statistics for the whole dataset and per video (METRICS.md).
+         * @description The paper's dataset statistics for the whole dataset and per video (METRICS.md), with
+         *     the frames per provenance; ``unconfirmed=omit`` leaves unconfirmed proposals out.
          */
         get: operations["dataset_stats_api_datasets__dataset_id__stats_get"];
         put?: never;
@@ -1411,6 +1415,7 @@ export interface components {
             /** Motion Bucket Labels */
             motion_bucket_labels: string[];
             overall: components["schemas"]["StatsOut"];
+            provenance_frames: components["schemas"]["ProvenanceFramesOut"];
             /**
              * Revision Policy
              * @enum {string}
@@ -1418,6 +1423,11 @@ export interface components {
             revision_policy: "accepted" | "newest" | "phase1" | "phase2" | "phase3";
             /** Skipped Tracks */
             skipped_tracks: number;
+            /**
+             * Unconfirmed
+             * @enum {string}
+             */
+            unconfirmed: "keep" | "omit";
             /** Videos */
             videos: components["schemas"]["VideoStatsOut"][];
         };
@@ -1644,6 +1654,18 @@ export interface components {
             videos: components["schemas"]["VideoProgressOut"][];
             /** Workers */
             workers: components["schemas"]["WorkerProgressOut"][];
+        };
+        /**
+         * ProvenanceFramesOut
+         * @description Frames per provenance (tracklabel.tracks.provenance).
+         */
+        ProvenanceFramesOut: {
+            /** Confirmed */
+            confirmed: number;
+            /** Human */
+            human: number;
+            /** Unconfirmed */
+            unconfirmed: number;
         };
         /** QueryIn */
         QueryIn: {
@@ -2316,6 +2338,13 @@ export interface components {
             /** Y */
             y: number;
         };
+        /**
+         * Unconfirmed
+         * @description What an export does with frames an assist proposed and nobody confirmed (the
+         *     ``--unconfirmed`` option and the ``unconfirmed`` query parameter).
+         * @enum {string}
+         */
+        Unconfirmed: "keep" | "omit";
         /** UserOut */
         UserOut: {
             /** Display Name */
@@ -2420,6 +2449,7 @@ export interface components {
             name: string;
             /** Num Frames */
             num_frames: number;
+            provenance_frames: components["schemas"]["ProvenanceFramesOut"];
             /** Skipped Tracks */
             skipped_tracks: number;
             stats: components["schemas"]["StatsOut"];
@@ -2919,6 +2949,7 @@ export interface operations {
             query?: {
                 format?: components["schemas"]["ExportFormat"];
                 revision?: components["schemas"]["RevisionPolicy"];
+                unconfirmed?: components["schemas"]["Unconfirmed"];
             };
             header?: never;
             path: {
@@ -2953,6 +2984,7 @@ export interface operations {
         parameters: {
             query?: {
                 revision?: components["schemas"]["RevisionPolicy"];
+                unconfirmed?: components["schemas"]["Unconfirmed"];
             };
             header?: never;
             path: {
