@@ -11,6 +11,7 @@ import anyio.to_thread
 from fastapi import FastAPI
 
 from tracklabel.api import (
+    assist,
     auth,
     campaigns,
     datasets,
@@ -70,6 +71,7 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
         phase1.router,
         videos.router,
         refine.router,
+        assist.router,
         health.router,
         auth.router,
         workers.router,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import datetime as dt
 from typing import Literal
 
+import numpy as np
 from fastapi import APIRouter, Response, status
 from pydantic import BaseModel, Field
 
@@ -14,6 +15,8 @@ from tracklabel.media import service as media_service
 from tracklabel.refine import progress, review, service
 from tracklabel.refine import repository as refine_repository
 from tracklabel.refine.viewed import mask_to_ranges
+from tracklabel.tracks.models import TrackRevision
+from tracklabel.tracks.provenance import Provenance, frame_provenance
 from tracklabel.tracks.repository import get_track
 
 router = APIRouter(tags=["refine"], route_class=TransactionalRoute)
@@ -134,6 +137,10 @@ class RefineAssignmentOut(BaseModel):
     base_revision_id: int
     head_revision_id: int
     points: list[PointOut]
+    # The head's provenance: frames still holding an assist's unconfirmed proposal, and
+    # proposals a person confirmed.
+    machine_frames: list[int]
+    confirmed_frames: list[int]
     viewed: list[ViewedRange]
     phase1_spread: list[float | None] | None
     review: ReviewNoteOut | None
@@ -158,6 +165,10 @@ class RevisionIn(BaseModel):
     points: list[PointIn] = Field(min_length=1, max_length=MAX_FRAMES)
     viewed: list[ViewedRange] = Field(default_factory=list, max_length=10_000)
     edited_frames: list[int] = Field(default_factory=list, max_length=MAX_FRAMES)
+    # Provenance of this state (tracks/provenance.py): unconfirmed and confirmed assist
+    # proposals; every other frame is human.
+    machine_frames: list[int] = Field(default_factory=list, max_length=MAX_FRAMES)
+    confirmed_frames: list[int] = Field(default_factory=list, max_length=MAX_FRAMES)
 
 
 class SavedRevisionOut(BaseModel):
@@ -278,6 +289,14 @@ def _points(points) -> list[PointOut]:  # type: ignore[no-untyped-def]
     return [(float(x), float(y), bool(v > 0.5)) for x, y, v in points]
 
 
+def _provenance(revision: TrackRevision) -> dict[str, list[int]]:
+    codes = frame_provenance(revision.meta, revision.num_frames)
+    return {
+        "machine_frames": [int(t) for t in np.flatnonzero(codes == Provenance.unconfirmed)],
+        "confirmed_frames": [int(t) for t in np.flatnonzero(codes == Provenance.confirmed)],
+    }
+
+
 def _video(v) -> RefineVideoRef:  # type: ignore[no-untyped-def]
     return RefineVideoRef(
         id=v.id, name=v.name, width=v.width, height=v.height, num_frames=v.num_frames, fps=v.fps
@@ -317,6 +336,7 @@ def _assignment_out(a: service.RefineAssignment) -> RefineAssignmentOut:
         base_revision_id=a.base.id,
         head_revision_id=a.head.id,
         points=_points(a.points),
+        **_provenance(a.head),
         viewed=mask_to_ranges(a.viewed),
         phase1_spread=a.phase1_spread,
         review=ReviewNoteOut(**vars(a.review)) if a.review else None,

@@ -11,6 +11,7 @@ computed again on whole frames: the window saves time, it does not cut tracks sh
 from __future__ import annotations
 
 import itertools
+import logging
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -21,11 +22,17 @@ from pathlib import Path
 import cv2
 import numpy as np
 from numpy.typing import NDArray
+from sqlalchemy.orm import Session
 
 from tracklabel.assist.engine import Gray, Keyframe, Mode, SpanProposal, Status, propose
-from tracklabel.errors import InvalidInput, NotFound
+from tracklabel.auth.models import User
+from tracklabel.db import utcnow
+from tracklabel.errors import Conflict, Forbidden, InvalidInput, NotFound
 from tracklabel.media.models import Video
 from tracklabel.media.storage import MediaStore
+from tracklabel.refine import repository as refine_repository
+
+log = logging.getLogger(__name__)
 
 MAX_SPAN_FRAMES = 500
 MIN_MARGIN = 256
@@ -208,3 +215,45 @@ def assist_span(
             not_filled.append((part.start, part.end, part.reason))
     seconds = time.perf_counter() - began
     return AssistResult(start, end, mode, xy, status, not_filled, window, seconds)
+
+
+def assist_assignment(
+    session: Session,
+    store: MediaStore,
+    lease_id: int,
+    user: User,
+    keyframes: Sequence[Keyframe],
+    span: tuple[int, int],
+    mode: Mode,
+) -> AssistResult:
+    """Assist for a refiner's track: only for the refiner holding it (a live, unsubmitted
+    lease of theirs), and only where an admin enabled assist for the track's queue."""
+    found = refine_repository.lease_parts(session, lease_id)
+    if found is None:
+        raise NotFound(f"refinement task {lease_id} does not exist")
+    lease, _task, track, _query, video, queue = found
+    if lease.user_id != user.id:
+        raise Forbidden("this track is being refined by someone else")
+    if not queue.assist_enabled:
+        raise Forbidden(
+            f"assist is not enabled for the queue {queue.name!r}: an admin can enable it",
+            code="assist_disabled",
+        )
+    if lease.submitted_at is not None:
+        raise Conflict("this track is submitted and can no longer change", code="submitted")
+    if lease.released_at is not None or lease.expires_at <= utcnow():
+        raise Conflict("your time for this track ran out: reopen it", code="lease_expired")
+    result = assist_span(store, video, keyframes, span, mode)
+    log.info(
+        "assist.proposed track_id=%s lease_id=%s mode=%s span=%s..%s proposed=%s uncertain=%s "
+        "seconds=%.3f",
+        track.id,
+        lease.id,
+        mode.value,
+        span[0],
+        span[1],
+        int((result.status == Status.proposed).sum()),
+        int((result.status == Status.uncertain).sum()),
+        result.seconds,
+    )
+    return result

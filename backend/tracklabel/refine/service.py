@@ -32,6 +32,7 @@ from tracklabel.refine.models import RefineQueue, RefineView
 from tracklabel.tasks.models import Lease, Task
 from tracklabel.tracks.models import Query, Track, TrackRevision
 from tracklabel.tracks.points import decode_points, encode_points, validate_points
+from tracklabel.tracks.provenance import frame_provenance, provenance_array, provenance_meta
 
 log = logging.getLogger(__name__)
 
@@ -395,6 +396,10 @@ class RevisionIn:
     points: list[tuple[float | None, float | None, bool]]
     viewed: Sequence[Sequence[int]] = ()
     edited_frames: Sequence[int] = ()
+    # Provenance (tracks/provenance.py) of the saved state: assist proposals not (yet)
+    # confirmed, and proposals a person confirmed; every other frame is human.
+    machine_frames: Sequence[int] = ()
+    confirmed_frames: Sequence[int] = ()
 
 
 @dataclass
@@ -475,6 +480,10 @@ def save_revision(session: Session, lease_id: int, user: User, body: RevisionIn)
     except ValueError as exc:
         raise InvalidInput(str(exc), code="invalid_points") from exc
     _check_query_frame(xy, vis, p.query)
+    try:
+        codes = provenance_array(p.video.num_frames, body.machine_frames, body.confirmed_frames)
+    except ValueError as exc:
+        raise InvalidInput(str(exc), code="invalid_provenance") from exc
     edited = sorted({int(t) for t in body.edited_frames})
     if edited and not (edited[0] >= 0 and edited[-1] < p.video.num_frames):
         raise InvalidInput("edited frames must be frames of the video")
@@ -499,6 +508,7 @@ def save_revision(session: Session, lease_id: int, user: User, body: RevisionIn)
             "task_id": p.task.id,
             "editor_id": body.editor_id,
             "edited_frames": edited,
+            **provenance_meta(codes),
         },
         idempotency_key=body.idempotency_key,
     )
@@ -587,7 +597,13 @@ def _copy_as_refined(
         parent_id=source.id,
         num_frames=source.num_frames,
         points=source.points,
-        meta={"source": "refine", "lease_id": p.lease.id, "task_id": p.task.id, "unchanged": True},
+        meta={
+            "source": "refine",
+            "lease_id": p.lease.id,
+            "task_id": p.task.id,
+            "unchanged": True,
+            **provenance_meta(frame_provenance(source.meta, source.num_frames)),
+        },
     )
     session.add(revision)
     session.flush()

@@ -493,6 +493,29 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/refine/assignments/{lease_id}/assist": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Assist
+         * @description Positions proposed for every frame of the span: ``proposed`` (machine-made until a
+         *     person confirms them), ``uncertain`` (the forward–backward check failed: no position),
+         *     ``not_filled`` (a hidden keyframe ends the sub-span). Only for the refiner holding the
+         *     track, where the queue has assist enabled.
+         */
+        post: operations["assist_api_refine_assignments__lease_id__assist_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/refine/assignments/{lease_id}/heartbeat": {
         parameters: {
             query?: never;
@@ -1179,6 +1202,35 @@ export interface components {
             task_id: number;
             video: components["schemas"]["VideoRef"];
         };
+        /**
+         * AssistIn
+         * @description The track's keyframes (the frames a person placed, with their visibility) and the span
+         *     to fill, from one keyframe to a later one; keyframes inside it split it.
+         */
+        AssistIn: {
+            /** End */
+            end: number;
+            /** Keyframes */
+            keyframes: components["schemas"]["KeyframeIn"][];
+            /** @default flow */
+            mode?: components["schemas"]["Mode"];
+            /** Start */
+            start: number;
+        };
+        /** AssistOut */
+        AssistOut: {
+            /** End */
+            end: number;
+            /** Frames */
+            frames: components["schemas"]["ProposedFrameOut"][];
+            mode: components["schemas"]["Mode"];
+            /** Not Filled */
+            not_filled: components["schemas"]["NotFilledOut"][];
+            /** Seconds */
+            seconds: number;
+            /** Start */
+            start: number;
+        };
         /** BorOut */
         BorOut: {
             /** Object Mean */
@@ -1600,6 +1652,17 @@ export interface components {
             /** Warnings */
             warnings: string[];
         };
+        /** KeyframeIn */
+        KeyframeIn: {
+            /** Frame */
+            frame: number;
+            /** Visible */
+            visible: boolean;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
         /** LoginIn */
         LoginIn: {
             /** Password */
@@ -1625,6 +1688,20 @@ export interface components {
          * @enum {string}
          */
         MissingFrames: "refuse" | "keep" | "clear";
+        /**
+         * Mode
+         * @enum {string}
+         */
+        Mode: "linear" | "flow";
+        /** NotFilledOut */
+        NotFilledOut: {
+            /** End */
+            end: number;
+            /** Reason */
+            reason: string;
+            /** Start */
+            start: number;
+        };
         /** ObjectOut */
         ObjectOut: {
             /** Color */
@@ -1654,6 +1731,20 @@ export interface components {
             videos: components["schemas"]["VideoProgressOut"][];
             /** Workers */
             workers: components["schemas"]["WorkerProgressOut"][];
+        };
+        /** ProposedFrameOut */
+        ProposedFrameOut: {
+            /** Frame */
+            frame: number;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "keyframe" | "proposed" | "uncertain" | "not_filled";
+            /** X */
+            x: number | null;
+            /** Y */
+            y: number | null;
         };
         /**
          * ProvenanceFramesOut
@@ -1849,6 +1940,8 @@ export interface components {
         RefineAssignmentOut: {
             /** Base Revision Id */
             base_revision_id: number;
+            /** Confirmed Frames */
+            confirmed_frames: number[];
             /**
              * Expires At
              * Format: date-time
@@ -1860,6 +1953,8 @@ export interface components {
             id: number;
             /** Lease Seconds */
             lease_seconds: number;
+            /** Machine Frames */
+            machine_frames: number[];
             /** Phase */
             phase: number;
             /** Phase1 Spread */
@@ -2066,12 +2161,16 @@ export interface components {
         };
         /** RevisionIn */
         RevisionIn: {
+            /** Confirmed Frames */
+            confirmed_frames?: number[];
             /** Edited Frames */
             edited_frames?: number[];
             /** Editor Id */
             editor_id: string;
             /** Idempotency Key */
             idempotency_key: string;
+            /** Machine Frames */
+            machine_frames?: number[];
             /** Parent Id */
             parent_id: number;
             /** Points */
@@ -3450,6 +3549,41 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["RefineAssignmentOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    assist_api_refine_assignments__lease_id__assist_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                lease_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["AssistIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["AssistOut"];
                 };
             };
             /** @description Validation Error */
