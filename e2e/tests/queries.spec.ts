@@ -4,6 +4,7 @@ import { expect, test, type Locator, type Page, type PageScreenshotOptions } fro
 import { adminApi, uniqueName } from "../helpers/api";
 import { makeAvi } from "../helpers/media";
 import { SYNTH_ORBIT, synthZips, uploadFrames } from "../helpers/synth";
+import { uxShot } from "../helpers/shots";
 import { expectFrameShown, frameCanvas } from "../helpers/video";
 
 /**
@@ -160,23 +161,53 @@ test("masks, sampling, and adding, moving, re-typing and deleting a query by han
   expect(Math.abs(t.cssScaleX - 1)).toBeGreaterThan(0.2); // not 1:1
   expect(t.scale).toBeCloseTo(t.cssScaleX * 2, 2);
 
-  // ---- no masks yet: the box sampler --------------------------------------------------
+  // ---- no masks yet: the box sampler, with boxes that belong to their frame --------------
   const boxes = page.getByRole("region", { name: "Box sampling (no masks)" });
   await expect(boxes).toBeVisible();
   await boxes.getByRole("button", { name: "Draw boxes" }).click();
   t = await displayed(canvas);
   await drag(page, mouseAt(t, { x: 200, y: 100 }), mouseAt(t, { x: 400, y: 260 }));
-  await expect(boxes.getByRole("list", { name: "Sampling boxes" })).toContainText("[200, 100, 400, 260)");
+  await expect(boxes.getByRole("list", { name: "Boxes on frame 0" })).toContainText("[200, 100, 400, 260)");
+  await expect(overlay).toHaveAttribute("data-boxes", "1");
   await shot(page, "boxes.png", { fullPage: true });
+  // A second query frame: its boxes are its own, so sampling there without boxes is refused.
+  await page.getByLabel("Go to frame").fill("20");
+  await page.getByLabel("Go to frame").press("Enter");
+  await expectFrameShown(page, 20, spec.frames);
+  await expect(overlay).toHaveAttribute("data-boxes", "0");
   await boxes.getByLabel("Number of points").fill("12");
+  await boxes.getByLabel("Query frames").fill("0, 20");
+  await boxes.getByRole("button", { name: "Sample in boxes" }).click();
+  await expect(boxes.getByRole("alert")).toHaveText(
+    "Query frame 20 has no foreground boxes of its own. Objects move: draw boxes there, or copy another frame's boxes and adjust them.",
+  );
+  expect(await listQueries(page, video.id)).toEqual([]);
+  // The explicit copy, then the box is dragged to where the object is at frame 20.
+  await boxes.getByRole("button", { name: "Copy the 1 box of frame 0 here" }).click();
+  await expect(overlay).toHaveAttribute("data-boxes", "1");
+  t = await displayed(canvas);
+  await drag(page, mouseAt(t, { x: 300, y: 180 }), mouseAt(t, { x: 260, y: 200 }));
+  const frame20 = boxes.getByRole("list", { name: "Boxes on frame 20" });
+  await expect(frame20).toContainText(/\[(15[7-9]|16[0-3]), (11[7-9]|12[0-3]), (35[7-9]|36[0-3]), (27[7-9]|28[0-3])\)/);
+  const at20 = (await frame20.textContent())?.match(/\[(\d+), (\d+), (\d+), (\d+)\)/)?.slice(1).map(Number) ?? [];
+  await expect(boxes.getByRole("group", { name: "Frames with boxes" })).toHaveText(/0 · 1 box.*20 · 1 box/);
+  await shot(page, "boxes-frame-20.png", { fullPage: true });
+  await boxes.getByLabel("Query frames").fill("");
   await boxes.getByRole("button", { name: "Sample in boxes" }).click();
   const boxReport = boxes.getByRole("region", { name: "Sampling report" });
-  await expect(boxReport.getByRole("definition").first()).toHaveText("12");
+  await expect(boxReport.getByRole("definition").first()).toHaveText("24");
   const boxed = await listQueries(page, video.id);
-  // round(0.8 · 12) = 10 random points inside the box, 2 background points outside it.
-  const inside = (q: Query) => q.x >= 200 && q.x < 400 && q.y >= 100 && q.y < 260;
-  expect(boxed.filter((q) => q.kind === "random" && inside(q))).toHaveLength(10);
-  expect(boxed.filter((q) => q.kind === "background" && !inside(q))).toHaveLength(2);
+  // Per frame: round(0.8 · 12) = 10 random points inside that frame's box, 2 background outside.
+  const inBox = (q: Query, [x0, y0, x1, y1]: readonly number[]) => q.x >= (x0 ?? 0) && q.x < (x1 ?? 0) && q.y >= (y0 ?? 0) && q.y < (y1 ?? 0);
+  for (const [frame, box] of [[0, [200, 100, 400, 260]], [20, at20]] as const) {
+    const here = boxed.filter((q) => q.frame === frame);
+    expect(here.filter((q) => q.kind === "random" && inBox(q, box))).toHaveLength(10);
+    expect(here.filter((q) => q.kind === "background" && !inBox(q, box))).toHaveLength(2);
+  }
+  await page.getByLabel("Go to frame").fill("0");
+  await page.getByLabel("Go to frame").press("Enter");
+  await expectFrameShown(page, 0, spec.frames);
+  await boxes.getByRole("button", { name: "Draw boxes" }).click();
 
   // ---- import the masks through the UI -----------------------------------------------
   const maskForm = page.getByRole("form", { name: "Import masks" });
@@ -205,7 +236,7 @@ test("masks, sampling, and adding, moving, re-typing and deleting a query by han
   const sampled = await listQueries(page, video.id);
   const summary = report.getByRole("definition");
   await expect(summary.nth(0)).toHaveText(String(sampled.length)); // created
-  await expect(summary.nth(1)).toHaveText("12"); // removed: the box queries
+  await expect(summary.nth(1)).toHaveText("24"); // removed: the box queries of frames 0 and 20
   expect(sampled.every((q) => q.origin === "algorithmic" && q.frame === 0)).toBe(true);
   expect(new Set(sampled.map((q) => q.kind))).toEqual(new Set(["gradient", "random", "background"]));
   await shot(page, "sampled.png", { fullPage: true });
@@ -316,7 +347,7 @@ test("masks, sampling, and adding, moving, re-typing and deleting a query by han
   await expect(overlay).toHaveAttribute("data-markers", String(sampled.length));
 });
 
-test("a labelled query cannot be moved or deleted, and the page says why", async ({ page, request }) => {
+test("a labelled query is locked in the UI: no drag, no delete, no re-type; a late refusal does not linger", async ({ page, request }) => {
   const api = await adminApi(request);
   const me = (await (await request.get("/api/auth/me")).json()) as { csrf_token: string };
   const headers = { "X-CSRF-Token": me.csrf_token };
@@ -330,39 +361,57 @@ test("a labelled query cannot be moved or deleted, and the page says why", async
   const add = await request.post(`/api/videos/${String(video.id)}/queries`, { headers, data: { frame: 0, x: 150.5, y: 90.5 } });
   expect(add.status()).toBe(201);
   const query = (await add.json()) as Query;
-  // A campaign gives the query's track a task: from then on it counts as labelled.
-  const campaign = await request.post("/api/campaigns", { headers, data: { name: uniqueName("labelled"), video_ids: [video.id] } });
-  expect(campaign.status(), await campaign.text()).toBe(201);
+  const writes: string[] = [];
+  page.on("request", (r) => {
+    if (r.url().includes(`/api/queries/${String(query.id)}`) && r.method() !== "GET") writes.push(r.method());
+  });
 
+  // ---- labelled after the page loaded: the server's refusal shows, and the page learns the lock
   await page.goto(`/videos/${String(video.id)}`);
   await expect(frameCanvas(page)).toHaveAttribute("data-frame", "0");
   const overlay = page.getByRole("img", { name: "Query overlay" });
   await expect(overlay).toHaveAttribute("data-markers", "1");
-  let t = await displayed(frameCanvas(page));
-
+  // A campaign gives the query's track a task: from then on it counts as labelled.
+  const campaign = await request.post("/api/campaigns", { headers, data: { name: uniqueName("labelled"), video_ids: [video.id] } });
+  expect(campaign.status(), await campaign.text()).toBe(201);
   await page.getByRole("region", { name: "Queries on this frame" }).getByRole("button", { name: /Manual #/ }).click();
   const selected = page.getByRole("region", { name: "Selected query" });
-  await expect(selected).toContainText("labelled");
-
-  t = await displayed(frameCanvas(page));
-  const from = mouseAt(t, query);
+  let t = await displayed(frameCanvas(page));
+  let from = mouseAt(t, query);
   const refused = page.waitForResponse((r) => r.url().endsWith(`/api/queries/${String(query.id)}`) && r.request().method() === "PATCH");
   await drag(page, from, { x: from.x + 60, y: from.y + 40 });
   expect((await refused).status()).toBe(409);
   await expect(selected.getByRole("alert")).toHaveText(
     `Not moved: query ${String(query.id)} already has labels; moving it would change what was labelled`,
   );
-  await shot(page, "labelled-refused.png");
-  const after = (await listQueries(page, video.id))[0];
-  expect([after?.x, after?.y]).toEqual([query.x, query.y]);
-  // The marker went back to where the server keeps it.
-  await expectPixel(overlay, t, query, KIND_COLOURS.manual, 255, 0, "the marker after the refusal");
+  await expect(selected).toContainText("labelled · locked");
+  // Another frame and back: the refusal does not follow the admin around.
+  await page.keyboard.press("d");
+  await expect(frameCanvas(page)).toHaveAttribute("data-frame", "1");
+  await page.keyboard.press("a");
+  await expect(frameCanvas(page)).toHaveAttribute("data-frame", "0");
+  await expect(page.getByRole("alert")).toHaveCount(0);
+  writes.length = 0;
 
-  const refusedDelete = page.waitForResponse((r) => r.url().endsWith(`/api/queries/${String(query.id)}`) && r.request().method() === "DELETE");
+  // ---- loaded as labelled: nothing to drag, delete or re-type, and the page says why -------
+  await page.reload();
+  await expect(overlay).toHaveAttribute("data-markers", "1");
+  await page.getByRole("region", { name: "Queries on this frame" }).getByRole("button", { name: /Manual #/ }).click();
+  await expect(selected).toContainText("labelled · locked");
+  await expect(selected.getByRole("note")).toHaveText(/Locked: this query already has a task or labels/);
+  await expect(page.getByRole("button", { name: "Delete", exact: true })).toBeDisabled();
+  await expect(selected.getByLabel("Kind")).toBeDisabled();
+  t = await displayed(frameCanvas(page));
+  from = mouseAt(t, query);
+  await drag(page, from, { x: from.x + 60, y: from.y + 40 });
+  // The marker never left its place, not even while dragged.
+  await expectPixel(overlay, t, query, KIND_COLOURS.manual, 255, 0, "the locked marker");
+  await page.mouse.click(from.x, from.y);
   await page.keyboard.press("Delete");
-  expect((await refusedDelete).status()).toBe(409);
-  await expect(selected.getByRole("alert")).toHaveText(
-    `Not deleted: query ${String(query.id)} already has labels; deleting it would change what was labelled`,
-  );
-  expect(await listQueries(page, video.id)).toHaveLength(1);
+  await page.waitForTimeout(300);
+  expect(writes).toEqual([]);
+  await expect(page.getByRole("alert")).toHaveCount(0);
+  await uxShot(page, "query-locked.png");
+  const after = await listQueries(page, video.id);
+  expect(after.map((q) => [q.x, q.y])).toEqual([[query.x, query.y]]);
 });

@@ -219,7 +219,10 @@ def test_sampling_without_masks_is_refused_then_boxes_work(
         f"/api/videos/{vid}/sampling/boxes",
         json={
             "n": 10,
-            "foreground_boxes": [[10, 10, 60, 60]],
+            "frame_boxes": [
+                {"frame": 0, "foreground": [[10, 10, 60, 60]]},
+                {"frame": 5, "foreground": [[10, 10, 60, 60]]},
+            ],
             "foreground_share": 0.7,
             "seed": 4,
             "query_frames": [0, 5],

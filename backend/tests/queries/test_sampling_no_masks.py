@@ -2,13 +2,19 @@
 
 import pytest
 
-from tracklabel.queries.sampling import sample_random_without_masks
+from tracklabel.queries.sampling import (
+    FrameBoxes,
+    frames_missing_boxes,
+    sample_random_without_masks,
+)
 
 W, H, T = 40, 30, 20
 
 
 def sample(n, fg, bg, share, seed=0, frames=(0,)):
-    return sample_random_without_masks(T, W, H, n, fg, bg, share, seed, frames)
+    """The same boxes drawn on every query frame."""
+    boxes = {t: FrameBoxes(tuple(fg), tuple(bg)) for t in frames}
+    return sample_random_without_masks(T, W, H, n, boxes, share, seed)
 
 
 def kinds(result):
@@ -87,3 +93,29 @@ def test_deterministic():
 def test_invalid_inputs(n, fg, share, frames, match):
     with pytest.raises(ValueError, match=match):
         sample(n, fg, [], share, frames=frames)
+
+
+def test_each_frame_is_sampled_with_its_own_boxes():
+    # An object that moved: its box at frame 0 and at frame 10 do not overlap.
+    boxes = {
+        0: FrameBoxes(((0, 0, 10, 10),), ((30, 20, 40, 30),)),
+        10: FrameBoxes(((25, 15, 35, 25),), ()),
+    }
+    result = sample_random_without_masks(T, W, H, 20, boxes, 0.5, 1)
+    at = {t: [q for q in result.queries if q.frame == t] for t in (0, 10)}
+    assert all(q.x < 10 and q.y < 10 for q in at[0] if q.kind == "random")
+    assert all(q.x >= 30 and q.y >= 20 for q in at[0] if q.kind == "background")
+    assert all(25 <= q.x < 35 and 15 <= q.y < 25 for q in at[10] if q.kind == "random")
+    assert all(q.bbox == (25, 15, 35, 25) for q in at[10] if q.kind == "random")
+    assert all(not (25 <= q.x < 35 and 15 <= q.y < 25) for q in at[10] if q.kind == "background")
+    # The frame-0 points are those of a run over frame 0 alone (frames draw independently).
+    alone = sample_random_without_masks(T, W, H, 20, {0: boxes[0]}, 0.5, 1)
+    assert alone.queries == at[0]
+
+
+def test_frames_missing_boxes():
+    boxes = {0: FrameBoxes(((0, 0, 5, 5),)), 3: FrameBoxes((), ((0, 0, 5, 5),)), 4: FrameBoxes()}
+    assert frames_missing_boxes(boxes, [0, 3, 4, 9], needs_foreground=True) == [3, 4, 9]
+    assert frames_missing_boxes(boxes, [9, 4, 3, 0], needs_foreground=False) == [4, 9]
+    with pytest.raises(ValueError, match=r"foreground box on frame\(s\) 3, 4"):
+        sample_random_without_masks(T, W, H, 5, boxes, 0.5, 0)

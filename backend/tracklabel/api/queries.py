@@ -3,7 +3,7 @@ from __future__ import annotations
 from typing import Literal
 
 from fastapi import APIRouter, Request, Response, status
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, ConfigDict, Field
 from starlette.concurrency import run_in_threadpool
 
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
@@ -14,7 +14,7 @@ from tracklabel.media import service as media_service
 from tracklabel.media.models import VideoObject
 from tracklabel.queries import mask_import, repository, service
 from tracklabel.queries.coverage import MissingFrames
-from tracklabel.queries.sampling import SamplingParams
+from tracklabel.queries.sampling import FrameBoxes, SamplingParams
 from tracklabel.tracks.models import Query
 
 QueryKind = Literal["gradient", "random", "background", "manual"]
@@ -68,13 +68,27 @@ class SamplingIn(BaseModel):
     background_points: int | None = Field(default=None, ge=0)
 
 
+BoxIn = tuple[float, float, float, float]  # [x0, y0, x1, y1) in video pixels
+
+
+class FrameBoxesIn(BaseModel):
+    """The boxes drawn on one query frame (objects move: each frame has its own)."""
+
+    model_config = ConfigDict(extra="forbid")
+    frame: int = Field(ge=0, le=2**31 - 1)
+    foreground: list[BoxIn] = Field(default_factory=list, max_length=200)
+    background: list[BoxIn] = Field(default_factory=list, max_length=200)
+
+
 class BoxSamplingIn(BaseModel):
+    # Forbidding unknown fields turns a request in the old shape (one list of boxes for every
+    # frame) into a 422 rather than silently sampling without its boxes.
+    model_config = ConfigDict(extra="forbid")
     n: int = Field(ge=1, le=10_000)
-    foreground_boxes: list[tuple[float, float, float, float]] = Field(default_factory=list)
-    background_boxes: list[tuple[float, float, float, float]] = Field(default_factory=list)
     foreground_share: float = Field(default=0.8, ge=0, le=1)
-    seed: int = Field(default=0, ge=0)
+    seed: int = Field(default=0, ge=0, le=2**32 - 1)
     query_frames: list[int] = Field(default_factory=lambda: [0], min_length=1, max_length=100)
+    frame_boxes: list[FrameBoxesIn] = Field(default_factory=list, max_length=100)
 
 
 class SamplingOut(BaseModel):
@@ -240,18 +254,27 @@ def sample(
     return _sampling_out(service.sample_with_masks(session, store, video, _params(body), admin.id))
 
 
+def _frame_boxes(items: list[FrameBoxesIn]) -> dict[int, FrameBoxes]:
+    boxes: dict[int, FrameBoxes] = {}
+    for item in items:
+        if item.frame in boxes:
+            raise InvalidInput(f"frame {item.frame} is listed twice in frame_boxes")
+        boxes[item.frame] = FrameBoxes(tuple(item.foreground), tuple(item.background))
+    return boxes
+
+
 @router.post("/api/videos/{video_id}/sampling/boxes")
 def sample_boxes(
     video_id: int, body: BoxSamplingIn, admin: AdminUser, session: SessionDep
 ) -> SamplingOut:
-    """Videos without masks: random points inside foreground / background boxes."""
+    """Videos without masks: random points inside the foreground / background boxes drawn on
+    each query frame; a query frame without boxes of its own is refused."""
     video = media_service.get_video(session, video_id)
     outcome = service.sample_with_boxes(
         session,
         video,
         n=body.n,
-        foreground_boxes=list(body.foreground_boxes),
-        background_boxes=list(body.background_boxes),
+        boxes=_frame_boxes(body.frame_boxes),
         foreground_share=body.foreground_share,
         seed=body.seed,
         query_frames=body.query_frames,

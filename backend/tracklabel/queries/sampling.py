@@ -340,49 +340,77 @@ def _split(total: int, weights: list[int]) -> list[int]:
 Box = tuple[float, float, float, float]  # (x0, y0, x1, y1) in continuous pixel coordinates
 
 
+@dataclass(frozen=True)
+class FrameBoxes:
+    """The boxes an admin drew on one frame: objects move, so each query frame has its own."""
+
+    foreground: tuple[Box, ...] = ()
+    background: tuple[Box, ...] = ()
+
+
+def frames_missing_boxes(
+    boxes: Mapping[int, FrameBoxes], query_frames: Collection[int], needs_foreground: bool
+) -> list[int]:
+    """Query frames that cannot be sampled: no box of their own (or, when foreground points are
+    wanted, no foreground box), ascending."""
+    missing = []
+    for t in sorted(set(query_frames)):
+        b = boxes.get(t)
+        if b is None or not (b.foreground if needs_foreground else b.foreground or b.background):
+            missing.append(t)
+    return missing
+
+
+def foreground_count(n: int, foreground_share: float) -> int:
+    """round(share · n), half up, in exact arithmetic."""
+    return math.floor(Fraction(str(foreground_share)) * n + Fraction(1, 2))
+
+
 def sample_random_without_masks(
     frame_count: int,
     width: int,
     height: int,
     n: int,
-    boxes_foreground: list[Box],
-    boxes_background: list[Box],
+    boxes: Mapping[int, FrameBoxes],
     foreground_share: float,
     seed: int,
-    query_frames: Collection[int] = (0,),
 ) -> SamplingResult:
-    """Random queries for a video without masks, split by boxes an admin drew.
+    """Random queries for a video without masks, split by boxes an admin drew on each query frame.
 
-    Semantics: ``n`` points per query frame, ``round(foreground_share * n)`` of them (half up)
-    *foreground*: uniform over pixels whose centre lies in the union of the foreground boxes,
-    kind "random", bbox = the first foreground box holding the point (as the pixel box
-    of the pixels it covers). The rest are *background*: uniform over the union of the
-    background boxes minus the foreground boxes, or over everything outside the foreground
-    boxes if no background box is drawn; kind "background", bbox None. A pixel is inside a box
-    when ``x0 <= j + 0.5 < x1`` and ``y0 <= i + 0.5 < y1``. Boxes apply to every query frame
-    (call once per frame for boxes that differ per frame). No object ids: masks are unknown.
+    The query frames are the keys of ``boxes``; each frame is sampled with its own boxes only.
+    Semantics per frame: ``n`` points, ``round(foreground_share * n)`` of them (half up)
+    *foreground*: uniform over pixels whose centre lies in the union of that frame's foreground
+    boxes, kind "random", bbox = the first foreground box holding the point (as the pixel box of
+    the pixels it covers). The rest are *background*: uniform over the union of the frame's
+    background boxes minus its foreground boxes, or over everything outside the foreground boxes
+    if it has no background box; kind "background", bbox None. A pixel is inside a box when
+    ``x0 <= j + 0.5 < x1`` and ``y0 <= i + 0.5 < y1``. No object ids: masks are unknown.
     Too small a region yields fewer points and a Shortfall, never a duplicate.
     """
     if frame_count < 1 or n < 0 or seed < 0 or not 0.0 <= foreground_share <= 1.0:
         raise ValueError("need frame_count >= 1, n >= 0, seed >= 0, foreground_share in [0, 1]")
-    frames = sorted(set(query_frames))
+    frames = sorted(boxes)
     if not frames or frames[0] < 0 or frames[-1] >= frame_count:
         raise ValueError(f"query frames must lie in 0..{frame_count - 1}")
-    n_fg = math.floor(Fraction(str(foreground_share)) * n + Fraction(1, 2))
+    n_fg = foreground_count(n, foreground_share)
     n_bg = n - n_fg
-    fg_boxes = [_pixel_box(b, width, height) for b in boxes_foreground]
-    bg_boxes = [_pixel_box(b, width, height) for b in boxes_background]
-    if n_fg > 0 and not fg_boxes:
-        raise ValueError("foreground points need at least one foreground box")
-    fg = _box_union(fg_boxes, width, height)
-    bg = _box_union(bg_boxes, width, height) & ~fg if bg_boxes else ~fg
-    plan: tuple[tuple[QueryKind, npt.NDArray[np.intp], int], ...] = (
-        ("random", np.flatnonzero(fg), n_fg),
-        ("background", np.flatnonzero(bg), n_bg),
-    )
+    missing = frames_missing_boxes(boxes, frames, n_fg > 0)
+    if n_fg > 0 and missing:
+        raise ValueError(
+            f"foreground points need at least one foreground box on frame(s) "
+            f"{', '.join(map(str, missing))}"
+        )
     queries: list[SampledQuery] = []
     shortfalls: list[Shortfall] = []
     for t in frames:
+        fg_boxes = [_pixel_box(b, width, height) for b in boxes[t].foreground]
+        bg_boxes = [_pixel_box(b, width, height) for b in boxes[t].background]
+        fg = _box_union(fg_boxes, width, height)
+        bg = _box_union(bg_boxes, width, height) & ~fg if bg_boxes else ~fg
+        plan: tuple[tuple[QueryKind, npt.NDArray[np.intp], int], ...] = (
+            ("random", np.flatnonzero(fg), n_fg),
+            ("background", np.flatnonzero(bg), n_bg),
+        )
         rng = np.random.default_rng([seed, t, 0, _NO_MASK_STREAM])
         for kind, pool, want in plan:
             got = min(want, pool.size)

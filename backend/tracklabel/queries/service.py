@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import cv2
@@ -19,9 +19,12 @@ from tracklabel.media.storage import MediaStore
 from tracklabel.queries import repository
 from tracklabel.queries.masks import load_mask_png
 from tracklabel.queries.sampling import (
+    FrameBoxes,
     SampledQuery,
     SamplingParams,
     SamplingResult,
+    foreground_count,
+    frames_missing_boxes,
     sample_queries,
     sample_random_without_masks,
 )
@@ -193,7 +196,8 @@ def sample_with_masks(
     return SamplingOutcome(run, created, removed, kept, dup, result)
 
 
-Box = tuple[float, float, float, float]
+def _frame_list(frames: Sequence[int]) -> str:
+    return ", ".join(map(str, frames))
 
 
 def sample_with_boxes(
@@ -201,38 +205,52 @@ def sample_with_boxes(
     video: Video,
     *,
     n: int,
-    foreground_boxes: list[Box],
-    background_boxes: list[Box],
+    boxes: Mapping[int, FrameBoxes],
     foreground_share: float,
     seed: int,
     query_frames: Sequence[int] = (0,),
     author_id: int | None = None,
 ) -> SamplingOutcome:
-    """Videos without masks: random points split between boxes the admin drew."""
-    for t in query_frames:
+    """Videos without masks: random points split between boxes the admin drew *on each query
+    frame*. Objects move, so a box drawn on one frame says nothing about another: a query frame
+    without boxes of its own is refused, naming the frames that need them."""
+    frames = sorted(set(query_frames))
+    for t in [*frames, *boxes]:
         if not 0 <= t < video.num_frames:
-            raise InvalidInput(f"query frame {t} is outside 0..{video.num_frames - 1}")
+            raise InvalidInput(f"frame {t} is outside 0..{video.num_frames - 1}")
+    if stray := sorted(set(boxes) - set(frames)):
+        raise InvalidInput(
+            f"boxes were drawn on frame(s) {_frame_list(stray)}, which are not query frames: "
+            "add those frames to the query frames or remove their boxes",
+            code="boxes_off_query_frames",
+        )
+    needs_foreground = foreground_count(n, foreground_share) > 0
+    # No box anywhere and no foreground point wanted: background points anywhere, on purpose.
+    missing = frames_missing_boxes(boxes, frames, needs_foreground)
+    if missing and (needs_foreground or boxes):
+        what = "foreground boxes" if needs_foreground else "boxes"
+        raise InvalidInput(
+            f"query frame(s) {_frame_list(missing)} have no {what} of their own. Objects move "
+            "between frames, so draw boxes on each query frame (or copy another frame's "
+            "boxes there and adjust them to where the objects are)",
+            code="frames_need_boxes",
+        )
+    per_frame = {t: boxes.get(t, FrameBoxes()) for t in frames}
     try:
         result = sample_random_without_masks(
-            video.num_frames,
-            video.width,
-            video.height,
-            n,
-            foreground_boxes,
-            background_boxes,
-            foreground_share,
-            seed,
-            tuple(query_frames),
+            video.num_frames, video.width, video.height, n, per_frame, foreground_share, seed
         )
     except ValueError as exc:
         raise InvalidInput(str(exc)) from exc
     params = {
         "n": n,
-        "foreground_boxes": foreground_boxes,
-        "background_boxes": background_boxes,
         "foreground_share": foreground_share,
         "seed": seed,
-        "query_frames": list(query_frames),
+        "query_frames": frames,
+        "frame_boxes": [
+            {"frame": t, "foreground": list(b.foreground), "background": list(b.background)}
+            for t, b in sorted(per_frame.items())
+        ],
     }
     run, created, removed, kept, dup = _replace_algorithmic(
         session, video, "boxes", params, _report(result), result.queries, author_id

@@ -79,13 +79,21 @@ export interface SamplingParams {
   background_points?: number | null;
 }
 
+export type BoxCoords = [number, number, number, number];
+
+/** The boxes drawn on one query frame (objects move: each frame has its own). */
+export interface FrameBoxesIn {
+  frame: number;
+  foreground?: BoxCoords[];
+  background?: BoxCoords[];
+}
+
 export interface BoxSamplingParams {
   n: number;
-  foreground_boxes: [number, number, number, number][];
-  background_boxes: [number, number, number, number][];
   foreground_share?: number;
   seed?: number;
   query_frames?: number[];
+  frame_boxes?: FrameBoxesIn[];
 }
 
 /** Report entries use the object's label (its value in the masks), not its database id. */

@@ -84,6 +84,9 @@ export function useEditQuery(videoId: Id) {
     },
     onError: (_err, _vars, context) => {
       if (context?.before) qc.setQueryData(key, context.before);
+      // A refusal (e.g. labelled since the page loaded) means our list is stale: the fresh
+      // one shows the query locked.
+      return qc.invalidateQueries({ queryKey: key });
     },
     onSuccess: (updated) => {
       qc.setQueryData<QueryPoint[]>(key, (list) => list?.map((q) => (q.id === updated.id ? updated : q)));
@@ -95,6 +98,7 @@ export function useDeleteQuery(videoId: Id) {
   const qc = useQueryClient();
   return useMutation({
     mutationFn: (id: number) => queriesApi.remove(id),
+    onError: () => qc.invalidateQueries({ queryKey: queryPointKeys.queries(videoId) }),
     onSuccess: (_none, id) => {
       qc.setQueryData<QueryPoint[]>(queryPointKeys.queries(videoId), (list) => list?.filter((q) => q.id !== id));
     },

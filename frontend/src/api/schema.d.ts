@@ -993,7 +993,8 @@ export interface paths {
         put?: never;
         /**
          * Sample Boxes
-         * @description Videos without masks: random points inside foreground / background boxes.
+         * @description Videos without masks: random points inside the foreground / background boxes drawn on
+         *     each query frame; a query frame without boxes of its own is refused.
          */
         post: operations["sample_boxes_api_videos__video_id__sampling_boxes_post"];
         delete?: never;
@@ -1246,25 +1247,13 @@ export interface components {
         };
         /** BoxSamplingIn */
         BoxSamplingIn: {
-            /** Background Boxes */
-            background_boxes?: [
-                number,
-                number,
-                number,
-                number
-            ][];
-            /** Foreground Boxes */
-            foreground_boxes?: [
-                number,
-                number,
-                number,
-                number
-            ][];
             /**
              * Foreground Share
              * @default 0.8
              */
             foreground_share?: number;
+            /** Frame Boxes */
+            frame_boxes?: components["schemas"]["FrameBoxesIn"][];
             /** N */
             n: number;
             /** Query Frames */
@@ -1531,6 +1520,28 @@ export interface components {
          * @enum {string}
          */
         ExportFormat: "itto" | "tapvid" | "csv";
+        /**
+         * FrameBoxesIn
+         * @description The boxes drawn on one query frame (objects move: each frame has its own).
+         */
+        FrameBoxesIn: {
+            /** Background */
+            background?: [
+                number,
+                number,
+                number,
+                number
+            ][];
+            /** Foreground */
+            foreground?: [
+                number,
+                number,
+                number,
+                number
+            ][];
+            /** Frame */
+            frame: number;
+        };
         /** GoldImportOut */
         GoldImportOut: {
             /** Dataset Id */

@@ -66,11 +66,18 @@ function layer() {
   l.setViewport(store, vp);
   l.setFrame(3);
   l.setMarkers([marker(1, 100.5, 80.5), marker(2, 300.5, 200.5), marker(9, 100.5, 80.5, 4)]);
-  const events = { select: [] as (number | null)[], add: [] as unknown[], move: [] as [number, Point][], box: [] as unknown[] };
+  const events = {
+    select: [] as (number | null)[],
+    add: [] as unknown[],
+    move: [] as [number, Point][],
+    box: [] as unknown[],
+    boxMove: [] as unknown[],
+  };
   l.on("select", (id) => events.select.push(id));
   l.on("add", (p) => events.add.push(p));
   l.on("move", (id, to) => events.move.push([id, to]));
-  l.on("box", (b) => events.box.push(b));
+  l.on("box", (b, t) => events.box.push([b, t]));
+  l.on("boxMove", (i, b, t) => events.boxMove.push([i, b, t]));
   return { ...fake, l, events };
 }
 
@@ -153,12 +160,45 @@ describe("AnnotationLayer", () => {
 
   it("draws a sampling box snapped to pixel edges", () => {
     const { l, fire, events } = layer();
-    l.setBoxes([], "background");
+    l.setBoxes(new Map(), "background");
     l.setMode("draw-box");
     fire("pointerdown", client({ x: 50.2, y: 60.4 }));
     fire("pointermove", client({ x: 120, y: 100 }));
     fire("pointerup", client({ x: 150.4, y: 140.6 }));
-    expect(events.box).toEqual([{ kind: "background", x0: 50, y0: 60, x1: 150, y1: 141 }]);
+    expect(events.box).toEqual([[{ kind: "background", x0: 50, y0: 60, x1: 150, y1: 141 }, 3]]);
+  });
+
+  it("shows each frame's own boxes and moves a box dragged in the box tool, inside the frame", () => {
+    const { l, fire, events, canvas } = layer();
+    const box = { kind: "foreground" as const, x0: 100, y0: 100, x1: 200, y1: 150 };
+    l.setBoxes(new Map([[3, [box]], [4, [box, box]]]), "foreground");
+    l.setMode("draw-box");
+    expect(canvas.dataset.boxes).toBe("1");
+    fire("pointerdown", client({ x: 150, y: 120 }));
+    fire("pointermove", client({ x: 170.4, y: 110 }));
+    fire("pointerup", client({ x: 170.4, y: 110 }));
+    expect(events.box).toEqual([]);
+    expect(events.boxMove).toEqual([[0, { ...box, x0: 120, y0: 90, x1: 220, y1: 140 }, 3]]);
+    // Pushed past the right edge (640 wide): it stops there, same size.
+    fire("pointerdown", client({ x: 150, y: 120 }));
+    fire("pointerup", client({ x: 900, y: 120 }));
+    expect(events.boxMove[1]).toEqual([0, { ...box, x0: 540, x1: 640 }, 3]);
+    l.setFrame(4);
+    expect(canvas.dataset.boxes).toBe("2");
+    l.setFrame(5);
+    expect(canvas.dataset.boxes).toBe("0");
+  });
+
+  it("a labelled query is selected by a click but never dragged", () => {
+    const { l, fire, events } = layer();
+    l.setMarkers([{ ...marker(7, 300.5, 200.5), labelled: true }]);
+    l.setMode("select");
+    const grab = client({ x: 300.5, y: 200.5 });
+    fire("pointerdown", grab);
+    fire("pointermove", { x: grab.x + 40, y: grab.y + 10 });
+    fire("pointerup", { x: grab.x + 40, y: grab.y + 10 });
+    expect(events.select).toEqual([7]);
+    expect(events.move).toEqual([]);
   });
 
   it("switching frames cancels a drag", () => {

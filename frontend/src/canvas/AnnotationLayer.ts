@@ -1,5 +1,16 @@
 import { drawBbox, drawBoxes, drawMarker, maskOverlayLoader, type BoxKind, type SamplingBox } from "./annotationDraw";
-import { DRAG_THRESHOLD, HIT_RADIUS, dragTo, hitTest, isDrag, splitByFrame, type DragStart, type Marker } from "./annotations";
+import {
+  DRAG_THRESHOLD,
+  HIT_RADIUS,
+  boxAt,
+  dragTo,
+  hitTest,
+  isDrag,
+  splitByFrame,
+  translateBox,
+  type DragStart,
+  type Marker,
+} from "./annotations";
 import { FrameCache, isAbortError, type FrameLoader } from "./FrameCache";
 import {
   boxFromCorners,
@@ -24,7 +35,8 @@ export { maskOverlayLoader, type BoxKind, type SamplingBox };
  *
  * For tests and tools the canvas exposes `data-frame` (frame whose queries are drawn),
  * `data-mask-frame` (frame whose mask is drawn, empty when none), `data-markers` (markers
- * drawn at full strength), `data-selected` and `data-mode`.
+ * drawn at full strength), `data-selected`, `data-mode` and `data-boxes` (boxes of the frame).
+ * Labelled queries are locked: they are selected by a click but never dragged.
  */
 
 export type AnnotationMode = "view" | "select" | "add-query" | "draw-box";
@@ -42,15 +54,19 @@ export interface AnnotationEvents {
   add: (point: { frame: number; x: number; y: number }) => void;
   /** A marker was dropped at `to` (video px). */
   move: (id: number, to: Point) => void;
-  box: (box: SamplingBox) => void;
+  /** A box drawn on `frame` in "draw-box" mode. */
+  box: (box: SamplingBox, frame: number) => void;
+  /** Box `index` of the boxes set on `frame` was dragged to `box`. */
+  boxMove: (index: number, box: SamplingBox, frame: number) => void;
 }
 
 type Listeners = { [K in keyof AnnotationEvents]: Set<AnnotationEvents[K]> };
 
 type Interaction =
-  | { type: "press"; id: number; pointerId: number; client: Point; start: DragStart; dragging: boolean; at: Point }
+  | { type: "press"; id: number; pointerId: number; client: Point; start: DragStart; dragging: boolean; at: Point; locked: boolean }
   | { type: "add"; pointerId: number; client: Point }
-  | { type: "box"; pointerId: number; a: Point; b: Point };
+  | { type: "box"; pointerId: number; a: Point; b: Point }
+  | { type: "box-move"; pointerId: number; index: number; client: Point; start: Point; at: SamplingBox; moved: boolean };
 
 export class AnnotationLayer {
   readonly canvas: HTMLCanvasElement;
@@ -64,14 +80,15 @@ export class AnnotationLayer {
   /** Dropped positions shown until the next setMarkers() brings the server's answer. */
   private readonly dropped = new Map<number, Point>();
   private layers: AnnotationLayers = { masks: false, queries: true, otherFrames: false };
-  private boxes: SamplingBox[] = [];
+  /** Sampling boxes per frame: each frame shows (and moves) only its own. */
+  private boxesByFrame: ReadonlyMap<number, readonly SamplingBox[]> = new Map();
   private boxKind: BoxKind = "foreground";
   private mode: AnnotationMode = "view";
   private interaction: Interaction | null = null;
   private masks: FrameCache | null = null;
   /** Mask frames that failed to load from the current source: not asked for again. */
   private readonly maskFailed = new Set<number>();
-  private readonly listeners: Listeners = { select: new Set(), add: new Set(), move: new Set(), box: new Set() };
+  private readonly listeners: Listeners = { select: new Set(), add: new Set(), move: new Set(), box: new Set(), boxMove: new Set() };
   private readonly offs: (() => void)[] = [];
 
   constructor(canvas: HTMLCanvasElement, video: Size & { numFrames: number }) {
@@ -136,10 +153,15 @@ export class AnnotationLayer {
     this.paint();
   }
 
-  setBoxes(boxes: readonly SamplingBox[], drawKind: BoxKind): void {
-    this.boxes = [...boxes];
+  /** The sampling boxes of every frame (boxes belong to the frame they were drawn on). */
+  setBoxes(boxes: ReadonlyMap<number, readonly SamplingBox[]>, drawKind: BoxKind): void {
+    this.boxesByFrame = boxes;
     this.boxKind = drawKind;
     this.paint();
+  }
+
+  private get boxes(): readonly SamplingBox[] {
+    return (this.frame === null ? undefined : this.boxesByFrame.get(this.frame)) ?? [];
   }
 
   setMode(mode: AnnotationMode): void {
@@ -220,6 +242,11 @@ export class AnnotationLayer {
     return hitTest(this.editable(), this.toCanvas(client), this.vp, HIT_RADIUS * this.ratio());
   }
 
+  /** The box under the pointer in "draw-box" mode (it is moved, not drawn over). */
+  private boxUnder(v: Point): number {
+    return this.mode === "draw-box" ? boxAt(this.boxes, v) : -1;
+  }
+
   private onDown(e: PointerEvent): void {
     if (e.button !== 0 || this.mode === "view") return;
     // preventDefault below also keeps the focus where it was; a press on the frame must leave
@@ -243,12 +270,17 @@ export class AnnotationLayer {
         start: { marker: { x: m.x, y: m.y }, pointer: v },
         dragging: false,
         at: { x: m.x, y: m.y },
+        locked: m.labelled,
       };
     } else if (this.mode === "add-query") {
       this.interaction = { type: "add", pointerId: e.pointerId, client };
     } else {
       if (!isInsideFrame(v, this.video)) return;
-      this.interaction = { type: "box", pointerId: e.pointerId, a: v, b: v };
+      const index = this.boxUnder(v);
+      const under = this.boxes[index];
+      this.interaction = under
+        ? { type: "box-move", pointerId: e.pointerId, index, client, start: v, at: under, moved: false }
+        : { type: "box", pointerId: e.pointerId, a: v, b: v };
     }
     this.capture(e.pointerId);
     // No text selection or native drag while a marker or a box follows the pointer.
@@ -259,12 +291,16 @@ export class AnnotationLayer {
     const client = { x: e.clientX, y: e.clientY };
     const i = this.interaction;
     if (!i) {
-      if (this.mode === "select") this.setCursor(this.hit(client) ? "grab" : "default");
+      if (this.mode === "select") {
+        // Labelled queries are locked: they can be selected, not dragged.
+        const m = this.hit(client);
+        this.setCursor(m ? (m.labelled ? "pointer" : "grab") : "default");
+      } else if (this.mode === "draw-box") this.setCursor(this.boxUnder(this.toVideo(client)) >= 0 ? "move" : "crosshair");
       return;
     }
     if (e.pointerId !== i.pointerId) return;
     if (i.type === "press") {
-      if (!i.dragging && !isDrag(i.client, client, DRAG_THRESHOLD)) return;
+      if (i.locked || (!i.dragging && !isDrag(i.client, client, DRAG_THRESHOLD))) return;
       i.dragging = true;
       i.at = dragTo(i.start, this.toVideo(client), this.video);
       this.setCursor("grabbing");
@@ -272,7 +308,19 @@ export class AnnotationLayer {
     } else if (i.type === "box") {
       i.b = this.toVideo(client);
       this.paint();
+    } else if (i.type === "box-move") {
+      if (this.dragBox(i, client)) this.paint();
     }
+  }
+
+  /** Follow the pointer with a box being moved; false while under the drag threshold. */
+  private dragBox(i: Extract<Interaction, { type: "box-move" }>, client: Point): boolean {
+    if (!i.moved && !isDrag(i.client, client, DRAG_THRESHOLD)) return false;
+    i.moved = true;
+    const from = this.boxes[i.index];
+    const v = this.toVideo(client);
+    if (from) i.at = translateBox(from, v.x - i.start.x, v.y - i.start.y, this.video);
+    return true;
   }
 
   private onUp(e: PointerEvent): void {
@@ -293,10 +341,14 @@ export class AnnotationLayer {
       if (this.frame !== null && isInsideFrame(v, this.video) && !isDrag(i.client, client, DRAG_THRESHOLD)) {
         this.emit("add", { frame: this.frame, x: v.x, y: v.y });
       }
+    } else if (i.type === "box-move") {
+      this.dragBox(i, client);
+      this.paint();
+      if (i.moved && this.frame !== null) this.emit("boxMove", i.index, i.at, this.frame);
     } else {
       const box = boxFromCorners(i.a, this.toVideo(client), this.video);
       this.paint();
-      if (box.x1 - box.x0 >= 2 && box.y1 - box.y0 >= 2) this.emit("box", { ...box, kind: this.boxKind });
+      if (this.frame !== null && box.x1 - box.x0 >= 2 && box.y1 - box.y0 >= 2) this.emit("box", { ...box, kind: this.boxKind }, this.frame);
     }
   }
 
@@ -328,9 +380,12 @@ export class AnnotationLayer {
     const d = canvas.dataset;
     d.frame = this.frame === null ? "" : String(this.frame);
     d.maskFrame = this.paintMask() ? String(this.frame) : "";
-    const preview = this.interaction?.type === "box" ? this.interaction : null;
-    const boxes = preview ? [...this.boxes, { ...boxFromCorners(preview.a, preview.b, this.video), kind: this.boxKind }] : this.boxes;
+    const i = this.interaction;
+    let boxes = this.boxes;
+    if (i?.type === "box") boxes = [...boxes, { ...boxFromCorners(i.a, i.b, this.video), kind: this.boxKind }];
+    else if (i?.type === "box-move") boxes = boxes.map((b, k) => (k === i.index ? i.at : b));
     drawBoxes(ctx, boxes, this.vp, r);
+    d.boxes = String(this.boxes.length);
     const { current, others } = splitByFrame(this.markers, this.frame);
     let shown = 0;
     if (this.layers.queries) {

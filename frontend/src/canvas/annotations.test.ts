@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { dragTo, hitTest, isDrag, markerPath, splitByFrame, styleMask, MARKER_STYLES } from "./annotations";
+import { boxAt, dragTo, hitTest, isDrag, markerPath, splitByFrame, styleMask, translateBox, MARKER_STYLES } from "./annotations";
 import {
   INSIDE_EDGE,
   boxFromCorners,
@@ -185,5 +185,26 @@ describe("frame bounds for edits", () => {
   it("boxFromCorners sorts, clamps and snaps to pixel edges", () => {
     expect(boxFromCorners({ x: 400.3, y: 259.6 }, { x: 199.8, y: 100.2 }, video)).toEqual({ x0: 200, y0: 100, x1: 400, y1: 260 });
     expect(boxFromCorners({ x: -20, y: -5 }, { x: 900, y: 30.4 }, video)).toEqual({ x0: 0, y0: 0, x1: 640, y1: 30 });
+  });
+});
+
+describe("boxAt / translateBox", () => {
+  const a = { x0: 0, y0: 0, x1: 10, y1: 10 };
+  const b = { x0: 5, y0: 5, x1: 20, y1: 20 };
+  it.each([
+    [{ x: 2, y: 2 }, 0],
+    [{ x: 7, y: 7 }, 1], // in both: the one drawn last
+    [{ x: 10, y: 2 }, -1], // x1 is exclusive
+    [{ x: 19.9, y: 19.9 }, 1],
+    [{ x: 25, y: 1 }, -1],
+  ])("box at %o is %i", (p, i) => {
+    expect(boxAt([a, b], p)).toBe(i);
+  });
+  it.each([
+    [3.4, -2.6, { x0: 8, y0: 2, x1: 23, y1: 17 }],
+    [-100, 0, { x0: 0, y0: 5, x1: 15, y1: 20 }],
+    [100, 100, { x0: 25, y0: 10, x1: 40, y1: 25 }],
+  ])("moved by (%f, %f) inside a 40×25 frame", (dx, dy, want) => {
+    expect(translateBox({ ...b, kind: "foreground" }, dx, dy, { width: 40, height: 25 })).toEqual({ ...want, kind: "foreground" });
   });
 });

@@ -2,7 +2,7 @@
  * Pure pieces of the annotation layer: how each query kind is drawn, which marker a pointer
  * hits, where a dragged marker lands. No DOM; every coordinate change goes through geometry.
  */
-import { clampInsideFrame, videoToCanvas, type Point, type Size, type Viewport } from "./geometry";
+import { clampInsideFrame, videoToCanvas, type Box, type Point, type Size, type Viewport } from "./geometry";
 
 export type MarkerKind = "gradient" | "random" | "background" | "manual";
 export type MarkerShape = "diamond" | "circle" | "square" | "triangle";
@@ -150,4 +150,25 @@ export function styleMask(data: Uint8ClampedArray, width: number, height: number
       data[i * 4 + 3] = boundary ? edge : fill;
     }
   }
+}
+
+/** Index of the topmost box (drawn last) that holds video point `p`, or -1. */
+export function boxAt(boxes: readonly Box[], p: Point): number {
+  for (let i = boxes.length - 1; i >= 0; i--) {
+    const b = boxes[i];
+    if (b && p.x >= b.x0 && p.x < b.x1 && p.y >= b.y0 && p.y < b.y1) return i;
+  }
+  return -1;
+}
+
+/**
+ * A box moved by (dx, dy) video px, snapped to whole pixels and kept inside the frame with its
+ * size unchanged (a box pushed against an edge stops there).
+ */
+export function translateBox<B extends Box>(box: B, dx: number, dy: number, video: Size): B {
+  const w = box.x1 - box.x0;
+  const h = box.y1 - box.y0;
+  const x0 = Math.min(Math.max(Math.round(box.x0 + dx), 0), Math.max(0, video.width - w));
+  const y0 = Math.min(Math.max(Math.round(box.y0 + dy), 0), Math.max(0, video.height - h));
+  return { ...box, x0, y0, x1: x0 + w, y1: y0 + h };
 }

@@ -19,13 +19,15 @@ export interface FrameAnnotations {
   layers: AnnotationLayers;
   /** URL of frame t's mask overlay; null when the video has no masks. Keep it stable. */
   maskUrl: ((t: number) => string) | null;
-  boxes?: readonly SamplingBox[];
+  /** Sampling boxes per frame (each frame shows only its own). Keep it stable. */
+  boxes?: ReadonlyMap<number, readonly SamplingBox[]>;
   /** Kind of the next box drawn in "draw-box" mode. */
   boxKind?: BoxKind;
   onSelect?: (id: number | null) => void;
   onAdd?: (point: { frame: number; x: number; y: number }) => void;
   onMove?: (id: number, to: Point) => void;
-  onBox?: (box: SamplingBox) => void;
+  onBox?: (box: SamplingBox, frame: number) => void;
+  onBoxMove?: (index: number, box: SamplingBox, frame: number) => void;
 }
 
 export interface FrameCanvasProps {
@@ -40,7 +42,7 @@ export interface FrameCanvasProps {
   annotations?: FrameAnnotations;
 }
 
-const NO_BOXES: readonly SamplingBox[] = [];
+const NO_BOXES: ReadonlyMap<number, readonly SamplingBox[]> = new Map();
 
 /**
  * The one React wrapper around the canvas layer (STYLE rule 11): it owns a FrameStage for the
@@ -83,7 +85,8 @@ export function FrameCanvas({ video, frame, prefetchRadius, onDrawn, onLoadingCh
         layer.on("select", (sel) => latest.current?.onSelect?.(sel)),
         layer.on("add", (p) => latest.current?.onAdd?.(p)),
         layer.on("move", (qid, to) => latest.current?.onMove?.(qid, to)),
-        layer.on("box", (b) => latest.current?.onBox?.(b)),
+        layer.on("box", (b, t) => latest.current?.onBox?.(b, t)),
+        layer.on("boxMove", (i, b, t) => latest.current?.onBoxMove?.(i, b, t)),
       );
       stage.setMode(a.mode);
       layer.setMarkers(a.markers);

@@ -106,7 +106,7 @@ function VideoViewer({ video }: { video: Video }) {
         </div>
         {tools.enabled && <QueryPanel tools={tools} onGo={go} />}
       </div>
-      {tools.enabled && <QueryWorkbench tools={tools} />}
+      {tools.enabled && <QueryWorkbench tools={tools} onGo={go} />}
 
       {help && (
         <HelpOverlay onClose={() => setHelp(false)} namespaces={tools.enabled ? ["video", "queries", "app"] : ["video", "app"]} />

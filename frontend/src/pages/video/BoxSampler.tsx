@@ -1,23 +1,29 @@
 import { useState, type SubmitEvent } from "react";
 import { useSampleBoxes } from "../../api/queriesHooks";
 import { ErrorNotice } from "../../components/ErrorNotice";
-import { BOX_DEFAULTS, parseBoxForm, type BoxForm } from "./queryModel";
+import { BOX_DEFAULTS, framesWithBoxes, nearestFrameWithBoxes, parseBoxForm, type BoxForm } from "./queryModel";
 import { SamplingReport } from "./SamplingReport";
 import type { QueryTools } from "./useQueryTools";
 
 /**
- * For videos without masks: random points in boxes drawn on the frame, split between
- * foreground and background boxes by the foreground share.
+ * For videos without masks: random points in boxes drawn on each query frame, split between
+ * foreground and background boxes by the foreground share. Boxes belong to the frame they were
+ * drawn on (objects move); another frame gets boxes by drawing, or by an explicit copy that the
+ * admin then adjusts (drag a box to move it).
  */
-export function BoxSampler({ tools }: { tools: QueryTools }) {
-  const [form, setForm] = useState<BoxForm>(() => ({ ...BOX_DEFAULTS, queryFrames: String(tools.drawnFrame ?? 0) }));
+export function BoxSampler({ tools, onGo }: { tools: QueryTools; onGo: (t: number) => void }) {
+  const [form, setForm] = useState<BoxForm>(BOX_DEFAULTS);
   const [invalid, setInvalid] = useState<string | null>(null);
   const sample = useSampleBoxes(tools.video.id);
   const drawing = tools.tool === "draw-box";
+  const here = tools.drawnFrame;
+  const withBoxes = framesWithBoxes(tools.boxesByFrame);
+  const copyFrom = here === null ? null : nearestFrameWithBoxes(tools.boxesByFrame, here);
+  const copyCount = copyFrom === null ? 0 : (tools.boxesByFrame.get(copyFrom)?.length ?? 0);
 
   const submit = (e: SubmitEvent) => {
     e.preventDefault();
-    const parsed = parseBoxForm(form, tools.boxes, tools.video.num_frames);
+    const parsed = parseBoxForm(form, tools.boxesByFrame, tools.video.num_frames);
     if (!parsed.ok) {
       setInvalid(parsed.error);
       return;
@@ -43,8 +49,9 @@ export function BoxSampler({ tools }: { tools: QueryTools }) {
     <section className="card workbench-card" aria-labelledby="boxes-title">
       <h2 id="boxes-title">Box sampling (no masks)</h2>
       <p className="muted small">
-        Draw foreground boxes around the moving objects and, optionally, background boxes; the points are drawn uniformly
-        inside them. Without background boxes, background points come from outside the foreground boxes.
+        Boxes belong to the frame they are drawn on: objects move, so each query frame needs its own. Draw foreground boxes
+        around the moving objects and, optionally, background boxes; the points are drawn uniformly inside them. Without
+        background boxes, background points come from outside the frame&apos;s foreground boxes. Drag a box to move it.
       </p>
       <div className="tool-row" role="group" aria-label="Box tool">
         <button
@@ -74,10 +81,18 @@ export function BoxSampler({ tools }: { tools: QueryTools }) {
           Background
         </label>
       </div>
+      <h3 id="boxes-here-title">Boxes on frame {here ?? "…"}</h3>
       {tools.boxes.length === 0 ? (
-        <p className="muted small">No boxes yet: press “Draw boxes” and drag on the frame.</p>
+        <div className="box-empty">
+          <p className="muted small">No boxes on this frame yet: press “Draw boxes” and drag on the frame.</p>
+          {copyFrom !== null && here !== null && (
+            <button type="button" className="button button-small" onClick={() => tools.copyBoxes(copyFrom, here)}>
+              Copy the {copyCount} {copyCount === 1 ? "box" : "boxes"} of frame {copyFrom} here
+            </button>
+          )}
+        </div>
       ) : (
-        <ul className="report-list" aria-label="Sampling boxes">
+        <ul className="report-list" aria-labelledby="boxes-here-title">
           {tools.boxes.map((b, i) => (
             <li key={`${String(i)}-${String(b.x0)}-${String(b.y0)}`}>
               <span className={b.kind === "foreground" ? "tag tag-moving" : "tag"}>{b.kind}</span>{" "}
@@ -88,7 +103,7 @@ export function BoxSampler({ tools }: { tools: QueryTools }) {
                 type="button"
                 className="button button-quiet button-small"
                 aria-label={`Remove ${b.kind} box ${String(i + 1)}`}
-                onClick={() => tools.setBoxes(tools.boxes.filter((_, j) => j !== i))}
+                onClick={() => here !== null && tools.setFrameBoxes(here, tools.boxes.filter((_, j) => j !== i))}
               >
                 Remove
               </button>
@@ -96,12 +111,31 @@ export function BoxSampler({ tools }: { tools: QueryTools }) {
           ))}
         </ul>
       )}
+      {withBoxes.length > 0 && (
+        <div className="query-frames" role="group" aria-label="Frames with boxes">
+          <span className="muted small">Frames with boxes:</span>
+          {withBoxes.map(({ frame, count }) => (
+            <button
+              key={frame}
+              type="button"
+              className={`button button-small${frame === here ? " is-current" : ""}`}
+              aria-current={frame === here ? "true" : undefined}
+              onClick={() => onGo(frame)}
+            >
+              {frame} · {count} {count === 1 ? "box" : "boxes"}
+            </button>
+          ))}
+        </div>
+      )}
       <form onSubmit={submit} aria-label="Box sampling parameters">
         <div className="param-grid">
           {field("n", "Number of points", { step: "1" })}
           {field("foregroundShare", "Foreground share", { step: "any", hint: "0–1 of the points" })}
           {field("seed", "Seed", { step: "1" })}
-          {field("queryFrames", "Query frames", { text: true, hint: "e.g. 0, 24, 48" })}
+          {field("queryFrames", "Query frames", {
+            text: true,
+            hint: withBoxes.length > 0 ? `empty: the frames with boxes (${withBoxes.map((f) => String(f.frame)).join(", ")})` : "empty: the frames with boxes",
+          })}
         </div>
         <div className="form-actions">
           <button type="submit" className="button button-primary" disabled={sample.isPending}>

@@ -31,8 +31,8 @@ export function QueryPanel({ tools, onGo }: { tools: QueryTools; onGo: (t: numbe
             type="button"
             className="button"
             onClick={tools.deleteSelected}
-            disabled={!selected || tools.busy}
-            title={describeAction("queries:delete")}
+            disabled={!selected || tools.locked || tools.busy}
+            title={tools.locked ? "A labelled query cannot be deleted" : describeAction("queries:delete")}
           >
             Delete
           </button>
@@ -41,8 +41,8 @@ export function QueryPanel({ tools, onGo }: { tools: QueryTools; onGo: (t: numbe
           {tool === "add-query"
             ? `Click on the frame to add a manual query on frame ${String(drawnFrame ?? "")}. Esc cancels.`
             : tool === "draw-box"
-              ? "Drag on the frame to draw a sampling box."
-              : "Click a marker to select it, drag it to move it."}
+              ? "Drag on the frame to draw a sampling box on this frame; drag a box to move it."
+              : "Click a marker to select it, drag it to move it (labelled ones are locked)."}
         </p>
         <fieldset className="layers">
           <legend className="field-label">Show</legend>
@@ -76,7 +76,7 @@ export function QueryPanel({ tools, onGo }: { tools: QueryTools; onGo: (t: numbe
           <div className="selected-query">
             <p className="selected-title">
               <MarkerIcon kind={selected.kind} /> Query #{selected.id}{" "}
-              {selected.labelled && <span className="tag tag-locked">labelled</span>}
+              {selected.labelled && <span className="tag tag-locked">labelled · locked</span>}
             </p>
             <dl className="facts">
               <dt>Position</dt>
@@ -95,7 +95,7 @@ export function QueryPanel({ tools, onGo }: { tools: QueryTools; onGo: (t: numbe
               <select
                 value={selected.kind}
                 onChange={(e) => tools.retype(selected.id, e.target.value as QueryKind)}
-                disabled={tools.busy}
+                disabled={tools.busy || selected.labelled}
               >
                 {QUERY_KINDS.map((k) => (
                   <option key={k} value={k}>
@@ -105,8 +105,9 @@ export function QueryPanel({ tools, onGo }: { tools: QueryTools; onGo: (t: numbe
               </select>
             </label>
             {selected.labelled && (
-              <p className="muted small">
-                This query already has a task or labels: the server refuses to move, re-type or delete it.
+              <p className="muted small" role="note">
+                Locked: this query already has a task or labels, so it cannot be moved, re-typed or deleted (that would
+                change what was labelled).
               </p>
             )}
           </div>

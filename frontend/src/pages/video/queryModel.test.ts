@@ -5,6 +5,8 @@ import {
   PAPER_DEFAULTS,
   SAMPLING_PRESETS,
   countByObjectAndKind,
+  framesWithBoxes,
+  nearestFrameWithBoxes,
   parseBoxForm,
   parseNumberList,
   parseSamplingForm,
@@ -121,27 +123,61 @@ describe("parseSamplingForm", () => {
 });
 
 describe("parseBoxForm", () => {
-  const boxes = [
-    { kind: "foreground" as const, x0: 1, y0: 2, x1: 30, y1: 40 },
-    { kind: "background" as const, x0: 50, y0: 0, x1: 60, y1: 10 },
-  ];
+  const fg = { kind: "foreground" as const, x0: 1, y0: 2, x1: 30, y1: 40 };
+  const bg = { kind: "background" as const, x0: 50, y0: 0, x1: 60, y1: 10 };
+  const moved = { kind: "foreground" as const, x0: 200, y0: 100, x1: 230, y1: 140 };
+  const boxes = new Map([
+    [24, [moved]],
+    [0, [fg, bg]],
+  ]);
 
-  it("splits the boxes by kind and sorts the query frames", () => {
-    expect(parseBoxForm({ ...BOX_DEFAULTS, queryFrames: "24 0, 24" }, boxes, 48)).toEqual({
+  it("sends each query frame with its own boxes; no query frames typed = the frames with boxes", () => {
+    expect(parseBoxForm(BOX_DEFAULTS, boxes, 48)).toEqual({
       ok: true,
       value: {
         n: 20,
         foreground_share: 0.8,
         seed: 0,
         query_frames: [0, 24],
-        foreground_boxes: [[1, 2, 30, 40]],
-        background_boxes: [[50, 0, 60, 10]],
+        frame_boxes: [
+          { frame: 0, foreground: [[1, 2, 30, 40]], background: [[50, 0, 60, 10]] },
+          { frame: 24, foreground: [[200, 100, 230, 140]], background: [] },
+        ],
       },
     });
   });
 
-  it("refuses frames outside the video", () => {
-    expect(parseBoxForm({ ...BOX_DEFAULTS, queryFrames: "48" }, boxes, 48)).toEqual({ ok: false, error: "Query frame 48 is outside 0–47." });
+  it.each([
+    ["0, 24, 40", "Query frame 40 has no foreground boxes of its own. Objects move: draw boxes there, or copy another frame's boxes and adjust them."],
+    ["0", "Frame 24 has boxes but is not a query frame: add it to the query frames or remove its boxes."],
+    ["48", "Query frame 48 is outside 0–47."],
+  ])("query frames %s: %s", (queryFrames, error) => {
+    expect(parseBoxForm({ ...BOX_DEFAULTS, queryFrames }, boxes, 48)).toEqual({ ok: false, error });
+  });
+
+  it("needs a foreground box on every query frame when foreground points are wanted", () => {
+    const only = new Map([[0, [fg]], [5, [bg]]]);
+    expect(parseBoxForm(BOX_DEFAULTS, only, 48)).toMatchObject({ ok: false, error: expect.stringContaining("Query frame 5 has no foreground boxes") as unknown });
+    expect(parseBoxForm({ ...BOX_DEFAULTS, foregroundShare: "0" }, only, 48).ok).toBe(true);
+  });
+
+  it("with no boxes at all, background points anywhere need typed frames and share 0", () => {
+    expect(parseBoxForm(BOX_DEFAULTS, new Map(), 48)).toEqual({ ok: false, error: "Draw boxes on a frame first (or give query frames)." });
+    expect(parseBoxForm({ ...BOX_DEFAULTS, queryFrames: "3", foregroundShare: "0" }, new Map(), 48)).toEqual({
+      ok: true,
+      value: { n: 20, foreground_share: 0, seed: 0, query_frames: [3], frame_boxes: [] },
+    });
+  });
+
+  it("lists the frames with boxes and finds the nearest one to copy from", () => {
+    expect(framesWithBoxes(boxes)).toEqual([
+      { frame: 0, count: 2 },
+      { frame: 24, count: 1 },
+    ]);
+    expect(nearestFrameWithBoxes(boxes, 11)).toBe(0);
+    expect(nearestFrameWithBoxes(boxes, 13)).toBe(24);
+    expect(nearestFrameWithBoxes(boxes, 0)).toBe(24);
+    expect(nearestFrameWithBoxes(new Map(), 3)).toBeNull();
   });
 });
 

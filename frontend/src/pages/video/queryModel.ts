@@ -5,6 +5,7 @@
 import type { Marker } from "../../canvas";
 import {
   QUERY_KINDS,
+  type BoxCoords,
   type BoxSamplingParams,
   type QueryKind,
   type QueryPoint,
@@ -169,33 +170,72 @@ export interface BoxForm {
   n: string;
   foregroundShare: string;
   seed: string;
+  /** Empty: the frames that have boxes. */
   queryFrames: string;
 }
 
-export const BOX_DEFAULTS: BoxForm = { n: "20", foregroundShare: "0.8", seed: "0", queryFrames: "0" };
+export const BOX_DEFAULTS: BoxForm = { n: "20", foregroundShare: "0.8", seed: "0", queryFrames: "" };
 
-export function parseBoxForm(
-  f: BoxForm,
-  boxes: readonly { kind: "foreground" | "background"; x0: number; y0: number; x1: number; y1: number }[],
-  numFrames: number,
-): Parsed<BoxSamplingParams> {
+type DrawnBox = { kind: "foreground" | "background"; x0: number; y0: number; x1: number; y1: number };
+
+/** Frames that have boxes, ascending, with how many each. */
+export function framesWithBoxes(boxes: ReadonlyMap<number, readonly DrawnBox[]>): { frame: number; count: number }[] {
+  return [...boxes]
+    .filter(([, list]) => list.length > 0)
+    .map(([frame, list]) => ({ frame, count: list.length }))
+    .sort((a, b) => a.frame - b.frame);
+}
+
+/** The frame with boxes nearest to `t` (the earlier one on a tie), to copy boxes from. */
+export function nearestFrameWithBoxes(boxes: ReadonlyMap<number, readonly DrawnBox[]>, t: number): number | null {
+  let best: number | null = null;
+  for (const { frame } of framesWithBoxes(boxes)) {
+    if (frame !== t && (best === null || Math.abs(frame - t) < Math.abs(best - t))) best = frame;
+  }
+  return best;
+}
+
+const frameList = (frames: readonly number[]) => frames.map(String).join(", ");
+
+/**
+ * The box sampler's request: each query frame with the boxes drawn on it. A query frame without
+ * boxes of its own is refused here with the same rule as the server (objects move: a box drawn
+ * on one frame says nothing about another).
+ */
+export function parseBoxForm(f: BoxForm, boxes: ReadonlyMap<number, readonly DrawnBox[]>, numFrames: number): Parsed<BoxSamplingParams> {
   try {
-    const frames = parseNumberList(f.queryFrames);
-    if (frames.length === 0) throw new Error("Give at least one query frame.");
+    const drawn = framesWithBoxes(boxes).map((x) => x.frame);
+    const typed = parseNumberList(f.queryFrames);
+    const frames = [...new Set(typed.length > 0 ? typed : drawn)].sort((a, b) => a - b);
+    if (frames.length === 0) throw new Error("Draw boxes on a frame first (or give query frames).");
     for (const t of frames) {
       if (!Number.isInteger(t) || t < 0 || t >= numFrames) throw new Error(`Query frame ${String(t)} is outside 0–${String(numFrames - 1)}.`);
     }
-    const coords = (kind: "foreground" | "background") =>
-      boxes.filter((b) => b.kind === kind).map((b) => [b.x0, b.y0, b.x1, b.y1] as [number, number, number, number]);
+    const n = num(f.n, "Number of points", { integer: true, min: 1, max: 10_000 });
+    const share = num(f.foregroundShare, "Foreground share", { min: 0, max: 1 });
+    const needsForeground = Math.floor(share * n + 0.5) > 0;
+    const stray = drawn.filter((t) => !frames.includes(t));
+    if (stray.length > 0) {
+      throw new Error(`Frame ${frameList(stray)} has boxes but is not a query frame: add it to the query frames or remove its boxes.`);
+    }
+    const lacking = frames.filter((t) => !(boxes.get(t) ?? []).some((b) => !needsForeground || b.kind === "foreground"));
+    if (lacking.length > 0 && (needsForeground || drawn.length > 0)) {
+      throw new Error(
+        `Query frame ${frameList(lacking)} has no ${needsForeground ? "foreground " : ""}boxes of its own. Objects move: draw boxes there, or copy another frame's boxes and adjust them.`,
+      );
+    }
+    const coords = (list: readonly DrawnBox[], kind: DrawnBox["kind"]) =>
+      list.filter((b) => b.kind === kind).map((b) => [b.x0, b.y0, b.x1, b.y1] as BoxCoords);
     return {
       ok: true,
       value: {
-        n: num(f.n, "Number of points", { integer: true, min: 1, max: 10_000 }),
-        foreground_share: num(f.foregroundShare, "Foreground share", { min: 0, max: 1 }),
+        n,
+        foreground_share: share,
         seed: num(f.seed, "Seed", { integer: true, min: 0 }),
-        query_frames: [...new Set(frames)].sort((a, b) => a - b),
-        foreground_boxes: coords("foreground"),
-        background_boxes: coords("background"),
+        query_frames: frames,
+        frame_boxes: frames
+          .filter((t) => (boxes.get(t) ?? []).length > 0)
+          .map((t) => ({ frame: t, foreground: coords(boxes.get(t) ?? [], "foreground"), background: coords(boxes.get(t) ?? [], "background") })),
       },
     };
   } catch (err) {
