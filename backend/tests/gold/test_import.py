@@ -307,6 +307,6 @@ def test_cli_import_kubric(cli_env: None, db: Database, tmp_path: Path, clip: Sy
     bad = tmp_path / "x.npz"
     bad.write_bytes(b"PK\x03\x04 not a zip")
     result = CliRunner().invoke(cli.app, ["import-kubric", str(bad), "--dataset", "g2"])
-    assert result.exit_code == 1 and "x.npz is not a Kubric point-track file" in result.stderr
+    assert result.exit_code == 1 and "cannot read x.npz: not a readable .npz" in result.stderr
     with db.session() as s:
         assert [d.name for d in s.scalars(select(Dataset))] == ["g"]

@@ -3,38 +3,17 @@ before anything is decoded (no database here; the end-to-end cases are in test_b
 
 from __future__ import annotations
 
-import struct
 import zipfile
-import zlib
 from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 
-from tests.queries.pngs import SIGNATURE, chunk
+from tests.media.bombs import jpeg_declaring, png_declaring
 from tests.videos import frame_image, write_frame_folder, write_video
 from tracklabel.media.decode import DecodeError, FrameOptions, decode_any, list_frame_files
 from tracklabel.media.images import ImageHeader, image_header
-
-
-def png_declaring(width: int, height: int) -> bytes:
-    """A PNG header declaring ``width``×``height`` RGB, followed by a little image data: what a
-    bomb looks like up to the point where a decoder allocates the whole image."""
-    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
-    return SIGNATURE + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(bytes(4096)))
-
-
-def jpeg_declaring(width: int, height: int, progressive: bool = False) -> bytes:
-    """A real JPEG whose frame header is rewritten to declare another size."""
-    ok, buf = cv2.imencode(
-        ".jpg", frame_image(0, 64, 48), [cv2.IMWRITE_JPEG_PROGRESSIVE, int(progressive)]
-    )
-    assert ok
-    data = bytearray(buf.tobytes())
-    sof = data.find(b"\xff\xc2" if progressive else b"\xff\xc0")
-    struct.pack_into(">HH", data, sof + 5, height, width)
-    return bytes(data)
 
 
 def zip_of(path: Path, members: dict[str, bytes]) -> Path:

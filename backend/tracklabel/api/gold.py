@@ -98,7 +98,7 @@ async def import_gold(
             store,
             up.path,
             up.filename,
-            media_service.IngestOptions(settings.jpeg_quality, settings.max_upload_bytes),
+            media_service.IngestOptions.from_settings(settings),
             up.fields.get("dataset"),
             options,
         )

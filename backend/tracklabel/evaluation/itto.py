@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from tracklabel.metrics.tapvid import BoolArray, FloatArray, IntArray
+from tracklabel.npyfiles import ArrayFileError, load_npy
 
 KINDS: tuple[str, ...] = ("gradient", "random", "background")
 IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png")
@@ -135,9 +136,9 @@ def _load_kind_arrays(directory: Path, video: str) -> list[tuple[str, np.ndarray
         if not path.is_file():
             continue
         try:
-            data = np.load(path, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise IttoFormatError(f"{video}: cannot read {path.name}: {exc}") from exc
+            data = load_npy(path)
+        except ArrayFileError as exc:
+            raise IttoFormatError(f"{video}: {exc}") from exc
         if data.ndim != 3 or data.shape[-1] != 4:
             raise IttoFormatError(
                 f"{video}: {path.name} has shape {data.shape}, expected [N, T, 4]"

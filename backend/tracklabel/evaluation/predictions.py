@@ -9,13 +9,13 @@ message names the video, the key and what was expected, so the report can list t
 
 from __future__ import annotations
 
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from tracklabel.metrics.tapvid import BoolArray, FloatArray
+from tracklabel.npyfiles import ArrayFileError, load_npz
 
 
 class PredictionError(ValueError):
@@ -43,10 +43,9 @@ def load_prediction(
     if not path.is_file():
         raise PredictionError(f"{video}: missing prediction {path.name}")
     try:
-        with np.load(path, allow_pickle=False) as npz:
-            arrays = {key: npz[key] for key in npz.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise PredictionError(f"{video}: cannot read {path.name}: {exc}") from exc
+        arrays = load_npz(path)
+    except ArrayFileError as exc:
+        raise PredictionError(f"{video}: {exc}") from exc
     if "tracks" not in arrays:
         raise PredictionError(f"{video}: {path.name} has no 'tracks' array")
     tracks = arrays["tracks"]

@@ -58,6 +58,7 @@ from tracklabel.export.import_store import (
     write_png_frames,
 )
 from tracklabel.media import service as media_service
+from tracklabel.media.images import size_problem
 from tracklabel.media.service import StoredFrames
 from tracklabel.media.storage import MediaStore
 from tracklabel.safe_pickle import load_arrays_only
@@ -244,6 +245,15 @@ def import_tapvid(
     if fps is not None and not 0 < fps <= 1000:
         raise _bad(f"fps must be in (0, 1000], got {fps:g}")
     videos = read_pickle(path)
+    for video in videos:  # before any frame is unpacked to disk
+        problem = size_problem(*video.size, options.max_frame_pixels)
+        if problem is not None:
+            raise _bad(f"{video.name}: 'video' {problem}")
+        if len(video.frames) > options.max_frames:
+            raise _bad(
+                f"{video.name}: {len(video.frames)} frames, more than the {options.max_frames} "
+                "a video may have (TRACKLABEL_MAX_FRAMES)"
+            )
     name = media_service.check_new_dataset_name(session, dataset_name or path.stem)
     # Decode everything first, write to the database after (see import_store).
     staged: list[tuple[TapVidVideo, StoredFrames]] = []

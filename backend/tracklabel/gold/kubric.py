@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from tracklabel.errors import InvalidInput
 from tracklabel.export.arrays import carry_occluded
+from tracklabel.media.images import read_checked
 from tracklabel.safe_pickle import load_arrays_only
 from tracklabel.synth.io import load_kubric_npz
 
@@ -249,10 +250,20 @@ def read_kubric_file(path: Path, name: str | None = None) -> GoldSource:
     )
 
 
+def _checked(path: Path, where: str) -> bytes:
+    """The image's bytes once its header shows no decompression bomb (media.images)."""
+    try:
+        return read_checked(path)
+    except OSError:
+        return b""  # missing: the caller's "cannot decode" / "missing" message
+    except ValueError as exc:
+        raise _bad(f"{where}: {exc}") from exc
+
+
 def _read_frames(files: list[Path], where: str) -> NDArray[np.uint8]:
     out: list[NDArray[np.uint8]] = []
     for p in files:
-        bgr = cv2.imread(str(p), cv2.IMREAD_COLOR)
+        bgr = cv2.imdecode(np.frombuffer(_checked(p, where), np.uint8), cv2.IMREAD_COLOR)
         if bgr is None:
             raise _bad(f"{where}: cannot decode {p.name}")
         if out and bgr.shape != out[0].shape:
@@ -315,7 +326,8 @@ def _read_masks(folder: Path, num_frames: int, where: str) -> NDArray[np.integer
         return None
     out = []
     for t in range(num_frames):
-        m = cv2.imread(str(folder / f"{t}.png"), cv2.IMREAD_UNCHANGED)
+        path = folder / f"{t}.png"
+        m = cv2.imdecode(np.frombuffer(_checked(path, where), np.uint8), cv2.IMREAD_UNCHANGED)
         if m is None or m.ndim != 2:
             raise _bad(f"{where}: masks/{t}.png is missing or not a single-channel PNG")
         out.append(m)

@@ -65,8 +65,8 @@ def list_members(
         raw = info.filename
         if _unsafe(raw):
             raise ArchiveError(
-                f"{origin}: the archive holds the member name {raw!r}, which points outside "
-                "the archive or is absolute; the archive is refused (nothing was stored)"
+                f"{origin} holds the member name {raw!r}, which points outside the archive "
+                "or is absolute; the archive is refused (nothing was stored)"
             )
         parts = [p for p in raw.split("/") if p not in ("", ".")]
         if info.is_dir() or not parts or _hidden(parts) or not wanted(parts[-1]):

@@ -117,12 +117,19 @@ class _FrameWriter:
 
 
 def decode_video_file(
-    path: Path, out_dir: Path, options: FrameOptions, *, progress: Progress | None = None
+    path: Path,
+    out_dir: Path,
+    options: FrameOptions,
+    *,
+    progress: Progress | None = None,
+    origin: str | None = None,
 ) -> Decoded:
+    """``origin``: the file's name for messages (an upload's own name, not its temporary one)."""
+    name = origin or path.name
     cap = cv2.VideoCapture(str(path))
     try:
         if not cap.isOpened():
-            raise DecodeError(f"{path.name} is not a video OpenCV can decode")
+            raise DecodeError(f"{name} is not a video OpenCV can decode")
         header = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
         header_frames = header if header > 0 else None
         fps = float(cap.get(cv2.CAP_PROP_FPS))
@@ -130,33 +137,31 @@ def decode_video_file(
         width = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH))
         height = int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
         if width > 0 and height > 0:  # what the stream declares; checked again on frame 0
-            writer.check_declared(width, height, path.name)
+            writer.check_declared(width, height, name)
         while True:
             ok, frame = cap.read()
             if not ok or frame is None:
                 break
             if frame.ndim == 2:
                 frame = cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
-            writer.write(frame, f"frame {writer.count} of {path.name}")
+            writer.write(frame, f"frame {writer.count} of {name}")
             if progress is not None:
                 progress(writer.count, header_frames)
     finally:
         cap.release()
     if writer.count == 0:
         if header_frames:
-            raise DecodeError(
-                f"{path.name}: the header claims {header_frames} frames but none decode"
-            )
-        raise DecodeError(f"{path.name} is not a video OpenCV can decode (no frames)")
+            raise DecodeError(f"{name}: the header claims {header_frames} frames but none decode")
+        raise DecodeError(f"{name} is not a video OpenCV can decode (no frames)")
     assert writer.size is not None
     warnings = []
     if header_frames is not None and header_frames != writer.count:
         warnings.append(
-            f"{path.name}: the header claims {header_frames} frames but {writer.count} decode; "
+            f"{name}: the header claims {header_frames} frames but {writer.count} decode; "
             f"ingested {writer.count} frames"
         )
     if not math.isfinite(fps) or fps <= 0 or fps > 1000:
-        warnings.append(f"{path.name}: no usable frame rate in the file; assumed 30 fps")
+        warnings.append(f"{name}: no usable frame rate in the file; assumed 30 fps")
         fps = DEFAULT_FOLDER_FPS
     return Decoded(
         source_kind="file",
@@ -269,11 +274,13 @@ def decode_frame_folder(
     *,
     fps: float | None = None,
     progress: Progress | None = None,
+    origin: str | None = None,
 ) -> Decoded:
+    origin = origin or folder.name
     names = [p.name for p in folder.iterdir() if p.is_file()]
-    frames = list_frame_files(names, folder.name)
+    frames = list_frame_files(names, origin)
     items = [(name, (folder / name).read_bytes) for _, name in frames]
-    return _decode_frame_sources(items, folder.name, out_dir, options, fps, progress)
+    return _decode_frame_sources(items, origin, out_dir, options, fps, progress)
 
 
 def decode_frame_zip(
@@ -283,20 +290,22 @@ def decode_frame_zip(
     *,
     fps: float | None = None,
     progress: Progress | None = None,
+    origin: str | None = None,
 ) -> Decoded:
     """A zip of one folder of frames (see ``archives`` for which names are refused)."""
+    origin = origin or path.name
     try:
-        with archives.open_zip(path, path.name) as archive:
+        with archives.open_zip(path, origin) as archive:
             members = archives.list_members(
-                archive, path.name, lambda name: FRAME_NAME_RE.match(name) is not None
+                archive, origin, lambda name: FRAME_NAME_RE.match(name) is not None
             )
-            frames = list_frame_files(list(members), path.name)
+            frames = list_frame_files(list(members), origin)
 
             def reader(member: archives.Member) -> Callable[[], bytes]:
-                return lambda: archives.read_member(archive, member, path.name)
+                return lambda: archives.read_member(archive, member, origin)
 
             items = [(name, reader(members[name])) for _, name in frames]
-            return _decode_frame_sources(items, path.name, out_dir, options, fps, progress)
+            return _decode_frame_sources(items, origin, out_dir, options, fps, progress)
     except archives.ArchiveError as exc:
         raise DecodeError(str(exc)) from exc
 
@@ -308,12 +317,16 @@ def decode_any(
     *,
     fps: float | None = None,
     progress: Progress | None = None,
+    origin: str | None = None,
 ) -> Decoded:
+    """``origin``: the source's name in messages (default: its file name)."""
     if source.is_dir():
-        return decode_frame_folder(source, out_dir, options, fps=fps, progress=progress)
+        return decode_frame_folder(
+            source, out_dir, options, fps=fps, progress=progress, origin=origin
+        )
     if source.suffix.lower() == ".zip":
-        return decode_frame_zip(source, out_dir, options, fps=fps, progress=progress)
-    decoded = decode_video_file(source, out_dir, options, progress=progress)
+        return decode_frame_zip(source, out_dir, options, fps=fps, progress=progress, origin=origin)
+    decoded = decode_video_file(source, out_dir, options, progress=progress, origin=origin)
     if fps is not None:
         decoded.fps = fps
     return decoded

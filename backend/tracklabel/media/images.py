@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
+from pathlib import Path
 
 # 8K UHD: the largest frame of the benchmarks' kind of video; TRACKLABEL_MAX_FRAME_PIXELS can
 # raise it.
@@ -92,3 +93,15 @@ def size_problem(width: int, height: int, max_pixels: int) -> str | None:
             f"{max_pixels / 1e6:.1f} megapixels per frame (TRACKLABEL_MAX_FRAME_PIXELS)"
         )
     return None
+
+
+def read_checked(path: Path, max_pixels: int = DEFAULT_MAX_FRAME_PIXELS) -> bytes:
+    """A PNG or JPEG file's bytes, once its header shows it is not over ``max_pixels``
+    (ValueError naming the file otherwise). Other files are returned for the decoder to judge."""
+    data = path.read_bytes()
+    header = image_header(data)
+    if header is not None:
+        problem = size_problem(header.width, header.height, max_pixels)
+        if problem is not None:
+            raise ValueError(f"{path.name} {problem}")
+    return data

@@ -217,7 +217,9 @@ def store_frames(
 
     key, staging = store.new_staging_dir()
     try:
-        decoded = decode_any(source, staging, options.frames, fps=fps, progress=progress)
+        decoded = decode_any(
+            source, staging, options.frames, fps=fps, progress=progress, origin=source_name
+        )
     except DecodeError as exc:
         shutil.rmtree(staging, ignore_errors=True)
         raise InvalidInput(str(exc), code="not_decodable") from exc

@@ -91,10 +91,12 @@ def import_mask_dir(
     missing: MissingFrames = MissingFrames.refuse,
     moving_threshold: float = 0.001,
     progress: Progress | None = None,
+    origin: str | None = None,
 ) -> MaskImportResult:
     """Validate every PNG first, then store masks and statistics; on any error nothing changes.
-    Frames with objects now that the import has no file for are handled as ``missing`` says."""
-    mask_set = _validate(directory, (video.num_frames, video.width, video.height))
+    Frames with objects now that the import has no file for are handled as ``missing`` says.
+    ``origin`` names the masks in messages (default: the folder)."""
+    mask_set = _validate(directory, (video.num_frames, video.width, video.height), origin)
     uncovered = [
         t for t in repository.frames_with_objects(session, video.id) if t not in mask_set.files
     ]
@@ -120,10 +122,10 @@ def _not_covering_message(mask_set: MaskSet, uncovered: list[int]) -> str:
     )
 
 
-def _validate(directory: Path, size: tuple[int, int, int]) -> MaskSet:
+def _validate(directory: Path, size: tuple[int, int, int], origin: str | None = None) -> MaskSet:
     num_frames, width, height = size
     try:
-        return validate_mask_dir(directory, num_frames, width, height)
+        return validate_mask_dir(directory, num_frames, width, height, origin)
     except MaskError as exc:
         raise InvalidInput(exc.message, code="invalid_masks") from exc
 
@@ -280,7 +282,15 @@ def import_mask_zip(
             archives.open_zip(archive, origin) as zf,
             tempfile.TemporaryDirectory(dir=store.root) as tmp,
         ):
-            members = archives.list_members(zf, origin, lambda n: n.lower().endswith(".png"))
+            members = archives.list_members(
+                zf, origin, lambda n: n.lower().endswith((".png", ".jpg", ".jpeg"))
+            )
+            lossy = sorted(n for n in members if not n.lower().endswith(".png"))
+            if lossy:
+                raise InvalidInput(
+                    f"{lossy[0]}: JPEG masks are lossy (object ids change); use PNG",
+                    code="invalid_masks",
+                )
             if not members:
                 raise InvalidInput("the archive holds no PNG masks", code="invalid_masks")
             for name, member in members.items():
@@ -291,7 +301,7 @@ def import_mask_zip(
                 # Written under our own temporary folder by its validated base name only.
                 (Path(tmp) / name).write_bytes(archives.read_member(zf, member, origin))
             return import_mask_dir(
-                session, store, video, Path(tmp), missing=missing, progress=progress
+                session, store, video, Path(tmp), missing=missing, progress=progress, origin=origin
             )
     except archives.ArchiveError as exc:
         raise InvalidInput(str(exc), code="invalid_masks") from exc

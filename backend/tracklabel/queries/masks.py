@@ -160,16 +160,20 @@ class MaskSet:
             yield self.mask(frame)
 
 
-def validate_mask_dir(directory: str | Path, num_frames: int, width: int, height: int) -> MaskSet:
+def validate_mask_dir(
+    directory: str | Path, num_frames: int, width: int, height: int, origin: str | None = None
+) -> MaskSet:
     """Check every ``<int>.png`` in the folder against the video; raise one MaskError listing
     all problems, or return the MaskSet. Nothing is returned unless every file is usable.
+    ``origin`` names the masks in messages (default: "mask folder '<name>'").
 
     Files are matched to frames by integer stem (``00012.png`` is frame 12). Other files
     are ignored, except JPEGs, which are refused because lossy compression corrupts ids.
     """
     directory = Path(directory)
+    origin = origin or f"mask folder {directory.name!r}"
     if not directory.is_dir():
-        raise MaskError(f"mask folder {directory.name!r} does not exist")
+        raise MaskError(f"{origin} does not exist")
     problems: list[MaskProblem] = []
     files: dict[int, Path] = {}
     seen = np.zeros(0, np.int64)  # pixel count per id over all frames
@@ -207,19 +211,19 @@ def validate_mask_dir(directory: str | Path, num_frames: int, width: int, height
         else:
             seen[: counts.size] += counts
     if problems:
-        raise _folder_error(directory, problems)
+        raise _folder_error(origin, problems)
     if not files:
-        raise MaskError(f"mask folder {directory.name!r} holds no <frame>.png files")
+        raise MaskError(f"{origin} holds no <frame>.png files")
     ids = tuple(int(i) for i in np.flatnonzero(seen[1:]) + 1)
     return MaskSet(directory, num_frames, width, height, files, ids)
 
 
-def _folder_error(directory: Path, problems: list[MaskProblem]) -> MaskError:
+def _folder_error(origin: str, problems: list[MaskProblem]) -> MaskError:
     listed = "; ".join(f"{p.file}: {p.problem}" for p in problems[:_MAX_LISTED_PROBLEMS])
     more = len(problems) - _MAX_LISTED_PROBLEMS
     tail = f"; and {more} more" if more > 0 else ""
     count = f"{len(problems)} problem" + ("s" if len(problems) > 1 else "")
-    return MaskError(f"{count} in mask folder {directory.name!r}: {listed}{tail}", tuple(problems))
+    return MaskError(f"{count} in {origin}: {listed}{tail}", tuple(problems))
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from tracklabel.npyfiles import load_npz
 from tracklabel.safe_pickle import load_arrays_only
 from tracklabel.synth.generate import GENERATOR_VERSION, SynthVideo
 
@@ -160,8 +161,7 @@ def load_kubric_npz(path: Path) -> dict[str, NDArray[Any]]:
     with path.open("rb") as f:
         is_zip = f.read(len(_ZIP_MAGIC)) == _ZIP_MAGIC
     if is_zip:
-        with np.load(path, allow_pickle=False) as npz:
-            data: dict[str, Any] = {key: npz[key] for key in npz.files}
+        data: dict[str, Any] = load_npz(path)  # ArrayFileError is a ValueError
     else:
         with path.open("rb") as f:
             loaded = load_arrays_only(f)
