@@ -245,13 +245,13 @@ def import_tapvid(
     if fps is not None and not 0 < fps <= 1000:
         raise _bad(f"fps must be in (0, 1000], got {fps:g}")
     videos = read_pickle(path)
-    for video in videos:  # before any frame is unpacked to disk
-        problem = size_problem(*video.size, options.max_frame_pixels)
+    for entry in videos:  # before any frame is unpacked to disk
+        problem = size_problem(*entry.size, options.max_frame_pixels)
         if problem is not None:
-            raise _bad(f"{video.name}: 'video' {problem}")
-        if len(video.frames) > options.max_frames:
+            raise _bad(f"{entry.name}: 'video' {problem}")
+        if len(entry.frames) > options.max_frames:
             raise _bad(
-                f"{video.name}: {len(video.frames)} frames, more than the {options.max_frames} "
+                f"{entry.name}: {len(entry.frames)} frames, more than the {options.max_frames} "
                 "a video may have (TRACKLABEL_MAX_FRAMES)"
             )
     name = media_service.check_new_dataset_name(session, dataset_name or path.stem)
