@@ -5,6 +5,7 @@ import {
   type ExportFormat,
   type ExportProgress,
   type RevisionPolicy,
+  type Unconfirmed,
 } from "./datasetsApi";
 import { saveBlob } from "./download";
 
@@ -15,17 +16,18 @@ type Id = number | string;
 export const datasetKeys = {
   // Under ["datasets", id] so that invalidating ["datasets"] (a new dataset, an upload) reaches them.
   dataset: (datasetId: Id) => ["datasets", String(datasetId), "info"] as const,
-  stats: (datasetId: Id, revision: RevisionPolicy) => ["datasets", String(datasetId), "stats", revision] as const,
+  stats: (datasetId: Id, revision: RevisionPolicy, unconfirmed: Unconfirmed = "keep") =>
+    ["datasets", String(datasetId), "stats", revision, unconfirmed] as const,
 };
 
 export function useDataset(datasetId: Id) {
   return useQuery({ queryKey: datasetKeys.dataset(datasetId), queryFn: () => datasetsApi.get(datasetId) });
 }
 
-export function useDatasetStats(datasetId: Id, revision: RevisionPolicy) {
+export function useDatasetStats(datasetId: Id, revision: RevisionPolicy, unconfirmed: Unconfirmed = "keep") {
   return useQuery({
-    queryKey: datasetKeys.stats(datasetId, revision),
-    queryFn: ({ signal }) => datasetsApi.stats(datasetId, revision, signal),
+    queryKey: datasetKeys.stats(datasetId, revision, unconfirmed),
+    queryFn: ({ signal }) => datasetsApi.stats(datasetId, revision, signal, unconfirmed),
     // Statistics read every track and mask: recompute when asked (revisit, policy change), not on a timer.
     staleTime: 60_000,
   });
@@ -34,6 +36,8 @@ export function useDatasetStats(datasetId: Id, revision: RevisionPolicy) {
 export interface ExportRequest {
   format: ExportFormat;
   revision: RevisionPolicy;
+  /** Leave out the frames an assist proposed and nobody confirmed (default: keep them). */
+  unconfirmed?: Unconfirmed;
   signal: AbortSignal;
 }
 
@@ -50,8 +54,12 @@ export function useExportDownload(
   save: (blob: Blob, filename: string) => void = saveBlob,
 ) {
   return useMutation({
-    mutationFn: async ({ format, revision, signal }: ExportRequest): Promise<ExportSaved> => {
-      const { blob, ...saved } = await datasetsApi.export(datasetId, format, revision, { signal, onProgress });
+    mutationFn: async ({ format, revision, unconfirmed, signal }: ExportRequest): Promise<ExportSaved> => {
+      const { blob, ...saved } = await datasetsApi.export(datasetId, format, revision, {
+        signal,
+        onProgress,
+        unconfirmed,
+      });
       save(blob, saved.filename);
       return saved;
     },

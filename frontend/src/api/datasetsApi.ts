@@ -10,6 +10,15 @@ import type { Dataset } from "./types";
 
 export type ExportFormat = "itto" | "tapvid" | "csv";
 export type RevisionPolicy = "accepted" | "newest" | "phase1" | "phase2" | "phase3";
+/** Frames an assist proposed and nobody confirmed: exported like the rest, or left out. */
+export type Unconfirmed = "keep" | "omit";
+
+/** Frames per provenance (backend/tracklabel/tracks/provenance.py). */
+export interface ProvenanceFrames {
+  human: number;
+  confirmed: number;
+  unconfirmed: number;
+}
 
 export interface Displacement {
   /** % of the native frame diagonal. */
@@ -56,17 +65,20 @@ export interface VideoStats {
   has_masks: boolean;
   skipped_tracks: number;
   stats: Stats;
+  provenance_frames: ProvenanceFrames;
 }
 
 export interface DatasetStats {
   dataset: { id: number; name: string };
   revision_policy: RevisionPolicy;
+  unconfirmed: Unconfirmed;
   skipped_tracks: number;
   /** The keys of motion_buckets, in bucket order. */
   motion_bucket_labels: string[];
   /** One sentence per figure (num_tracks, static_share, motion_buckets, bor, …). */
   definitions: Record<string, string>;
   overall: Stats;
+  provenance_frames: ProvenanceFrames;
   videos: VideoStats[];
 }
 
@@ -96,27 +108,34 @@ function countsOf(headers: Headers): ExportCounts {
 type Id = number | string;
 const enc = (id: Id) => encodeURIComponent(String(id));
 
-export function exportUrl(datasetId: Id, format: ExportFormat, revision: RevisionPolicy): string {
+export function exportUrl(
+  datasetId: Id,
+  format: ExportFormat,
+  revision: RevisionPolicy,
+  unconfirmed: Unconfirmed = "keep",
+): string {
   const q = new URLSearchParams({ format, revision });
+  if (unconfirmed !== "keep") q.set("unconfirmed", unconfirmed);
   return `/api/datasets/${enc(datasetId)}/export?${q.toString()}`;
 }
 
 export const datasetsApi = {
   get: (datasetId: Id) => request<Dataset>(`/api/datasets/${enc(datasetId)}`),
-  stats: (datasetId: Id, revision: RevisionPolicy, signal?: AbortSignal) =>
-    request<DatasetStats>(`/api/datasets/${enc(datasetId)}/stats?${new URLSearchParams({ revision }).toString()}`, {
-      signal,
-    }),
+  stats: (datasetId: Id, revision: RevisionPolicy, signal?: AbortSignal, unconfirmed: Unconfirmed = "keep") => {
+    const q = new URLSearchParams({ revision });
+    if (unconfirmed !== "keep") q.set("unconfirmed", unconfirmed);
+    return request<DatasetStats>(`/api/datasets/${enc(datasetId)}/stats?${q.toString()}`, { signal });
+  },
   /** The streamed export as one Blob; progress carries the counts from the headers. */
   async export(
     datasetId: Id,
     format: ExportFormat,
     revision: RevisionPolicy,
-    options: { signal?: AbortSignal; onProgress?: (p: ExportProgress) => void } = {},
+    options: { signal?: AbortSignal; onProgress?: (p: ExportProgress) => void; unconfirmed?: Unconfirmed } = {},
   ): Promise<ExportDownload> {
     const fallbackName = `dataset-${String(datasetId)}_${format}${format === "tapvid" ? ".pkl" : ".zip"}`;
     let started: ExportCounts & { filename: string } = { tracks: null, skipped: null, filename: fallbackName };
-    const result = await downloadFile(exportUrl(datasetId, format, revision), {
+    const result = await downloadFile(exportUrl(datasetId, format, revision, options.unconfirmed), {
       signal: options.signal,
       fallbackName,
       onStart: (headers, filename) => {

@@ -127,6 +127,19 @@ describe("ExportPanel", () => {
     expect(command.textContent).toBe("tracklabel export demo demo.csv --format csv --revision accepted");
   });
 
+  it("leaves unconfirmed assist proposals out when asked, in the download and the CLI command", async () => {
+    const stream = controllableFetch({ "X-Tracklabel-Tracks": "2" });
+    renderPanel();
+    const user = userEvent.setup();
+    const box = screen.getByRole("checkbox", { name: "Leave out unconfirmed assist proposals" });
+    expect(box).toHaveProperty("checked", false);
+    await user.click(box);
+    const command = screen.getByLabelText("Equivalent command");
+    expect(command.textContent).toBe("tracklabel export demo demo_itto --format itto --revision accepted --unconfirmed omit");
+    await user.click(screen.getByRole("button", { name: "Download" }));
+    expect(stream.fetchFn.mock.calls[0]?.[0]).toBe("/api/datasets/4/export?format=itto&revision=accepted&unconfirmed=omit");
+  });
+
   it("sends a 401 through the app's error policy", async () => {
     vi.stubGlobal(
       "fetch",

@@ -1,10 +1,10 @@
 import { useEffect, useId, useRef, useState, type SubmitEvent } from "react";
 import { useExportDownload, type ExportSaved } from "../../api/datasetQueries";
-import type { ExportFormat, ExportProgress, RevisionPolicy } from "../../api/datasetsApi";
+import type { ExportFormat, ExportProgress, RevisionPolicy, Unconfirmed } from "../../api/datasetsApi";
 import type { Dataset } from "../../api/types";
 import { ErrorNotice } from "../../components/ErrorNotice";
 import { formatBytes } from "../../format";
-import { cliCommand, DEFAULT_REVISION, FORMATS, optionOf, REVISIONS } from "./exportOptions";
+import { cliCommand, DEFAULT_REVISION, FORMATS, optionOf, REVISIONS, UNCONFIRMED_HELP } from "./exportOptions";
 import { int, plural } from "./statsFormat";
 
 const isAbort = (err: unknown) => err instanceof DOMException && err.name === "AbortError";
@@ -12,10 +12,11 @@ const isAbort = (err: unknown) => err instanceof DOMException && err.name === "A
 export function ExportPanel({ dataset }: { dataset: Dataset }) {
   const [format, setFormat] = useState<ExportFormat>("itto");
   const [revision, setRevision] = useState<RevisionPolicy>(DEFAULT_REVISION);
+  const [unconfirmed, setUnconfirmed] = useState<Unconfirmed>("keep");
   const [progress, setProgress] = useState<ExportProgress | null>(null);
   const controller = useRef<AbortController | null>(null);
   const download = useExportDownload(dataset.id, setProgress);
-  const ids = { title: useId(), format: useId(), revision: useId() };
+  const ids = { title: useId(), format: useId(), revision: useId(), unconfirmed: useId() };
 
   // Leaving the page stops the download (the server stops writing when the socket closes).
   useEffect(() => () => controller.current?.abort(), []);
@@ -26,7 +27,7 @@ export function ExportPanel({ dataset }: { dataset: Dataset }) {
     const c = new AbortController();
     controller.current = c;
     setProgress(null);
-    download.mutate({ format, revision, signal: c.signal }, { onSettled: () => setProgress(null) });
+    download.mutate({ format, revision, unconfirmed, signal: c.signal }, { onSettled: () => setProgress(null) });
   };
 
   const formatOption = optionOf(FORMATS, format);
@@ -81,6 +82,24 @@ export function ExportPanel({ dataset }: { dataset: Dataset }) {
             {revisionOption.help}
           </span>
         </div>
+        <div className="field field-check">
+          <label>
+            <input
+              type="checkbox"
+              checked={unconfirmed === "omit"}
+              disabled={download.isPending}
+              aria-describedby={`${ids.unconfirmed}-help`}
+              onChange={(e) => {
+                setUnconfirmed(e.target.checked ? "omit" : "keep");
+                download.reset();
+              }}
+            />{" "}
+            Leave out unconfirmed assist proposals
+          </label>
+          <span id={`${ids.unconfirmed}-help`} className="field-help">
+            {UNCONFIRMED_HELP}
+          </span>
+        </div>
         <div className="export-actions">
           <button type="submit" className="button button-primary" disabled={download.isPending}>
             {download.isPending ? "Downloading…" : "Download"}
@@ -102,7 +121,7 @@ export function ExportPanel({ dataset }: { dataset: Dataset }) {
       )}
       {download.isError && !cancelled && <ErrorNotice error={download.error} title="Export failed:" />}
 
-      <CliHint datasetName={dataset.name} format={format} revision={revision} />
+      <CliHint datasetName={dataset.name} format={format} revision={revision} unconfirmed={unconfirmed} />
     </section>
   );
 }
@@ -159,8 +178,18 @@ function SavedLine({ saved, format }: { saved: ExportSaved; format: ExportFormat
   );
 }
 
-function CliHint({ datasetName, format, revision }: { datasetName: string; format: ExportFormat; revision: RevisionPolicy }) {
-  const command = cliCommand(datasetName, format, revision);
+function CliHint({
+  datasetName,
+  format,
+  revision,
+  unconfirmed,
+}: {
+  datasetName: string;
+  format: ExportFormat;
+  revision: RevisionPolicy;
+  unconfirmed: Unconfirmed;
+}) {
+  const command = cliCommand(datasetName, format, revision, unconfirmed);
   // The command copied last: "Copied" goes away by itself when the choices change.
   const [copied, setCopied] = useState<string | null>(null);
   const canCopy = typeof navigator !== "undefined" && "clipboard" in navigator;

@@ -35,12 +35,24 @@ function report(overall: Stats, skipped = 0): DatasetStats {
   return {
     dataset: { id: 5, name: "demo" },
     revision_policy: "accepted",
+    unconfirmed: "keep",
     skipped_tracks: skipped,
     motion_bucket_labels: LABELS,
     definitions: { static_share: "% of tracks that barely move", bor: "box overlap" },
     overall,
+    provenance_frames: { human: 96, confirmed: 0, unconfirmed: 0 },
     videos: [
-      { video_id: 9, name: "clip", num_frames: 24, width: 160, height: 120, has_masks: true, skipped_tracks: skipped, stats: overall },
+      {
+        video_id: 9,
+        name: "clip",
+        num_frames: 24,
+        width: 160,
+        height: 120,
+        has_masks: true,
+        skipped_tracks: skipped,
+        stats: overall,
+        provenance_frames: { human: 96, confirmed: 0, unconfirmed: 0 },
+      },
     ],
   };
 }
@@ -90,6 +102,18 @@ describe("StatsPage", () => {
     const kinds = screen.getByRole("img", { name: /^Tracks per query kind/ });
     expect(kinds.getAttribute("aria-label")).toBe("Tracks per query kind: gradient 3, random 1");
     expect(screen.getByRole("table", { name: "Object complexity (Table 2)" }).textContent).toContain("0.09");
+  });
+
+  it("splits the frames by provenance and can leave unconfirmed proposals out", async () => {
+    const body = { ...report(stats()), provenance_frames: { human: 90, confirmed: 4, unconfirmed: 2 } };
+    const { fetchFn, router } = renderStats(body);
+    const line = await screen.findByLabelText("Frames by provenance");
+    expect(line.textContent).toBe("Frames: 90 human frames, 4 confirmed assist proposals, 2 unconfirmed assist proposals.");
+    await userEvent.setup().click(screen.getByRole("checkbox", { name: "Leave out unconfirmed assist proposals" }));
+    expect(router.state.location.search).toBe("?unconfirmed=omit");
+    await vi.waitFor(() => {
+      expect(fetchFn.mock.calls.map((c) => c[0])).toContain("/api/datasets/5/stats?revision=accepted&unconfirmed=omit");
+    });
   });
 
   it("explains an empty policy and offers the default", async () => {

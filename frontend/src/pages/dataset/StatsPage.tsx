@@ -1,12 +1,12 @@
 import { useId } from "react";
 import { Link, useParams, useSearchParams } from "react-router";
 import { useDataset, useDatasetStats } from "../../api/datasetQueries";
-import type { DatasetStats, RevisionPolicy } from "../../api/datasetsApi";
+import type { DatasetStats, RevisionPolicy, Unconfirmed } from "../../api/datasetsApi";
 import type { Dataset } from "../../api/types";
 import { ErrorNotice } from "../../components/ErrorNotice";
 import { Spinner } from "../../components/Spinner";
 import { Breadcrumb } from "./DatasetPage";
-import { DEFAULT_REVISION, isRevisionPolicy, optionOf, REVISIONS } from "./exportOptions";
+import { DEFAULT_REVISION, isRevisionPolicy, optionOf, REVISIONS, UNCONFIRMED_HELP } from "./exportOptions";
 import { BorSection, DisplacementSection, KindsSection, MotionSection, OverviewTable, VideosTable } from "./StatsSections";
 import { plural } from "./statsFormat";
 import "./dataset.css";
@@ -24,7 +24,8 @@ function StatsView({ dataset }: { dataset: Dataset }) {
   const [params, setParams] = useSearchParams();
   const raw = params.get("revision");
   const revision: RevisionPolicy = isRevisionPolicy(raw) ? raw : DEFAULT_REVISION;
-  const stats = useDatasetStats(dataset.id, revision);
+  const unconfirmed: Unconfirmed = params.get("unconfirmed") === "omit" ? "omit" : "keep";
+  const stats = useDatasetStats(dataset.id, revision, unconfirmed);
   const selectId = useId();
 
   return (
@@ -57,6 +58,19 @@ function StatsView({ dataset }: { dataset: Dataset }) {
               ))}
             </select>
           </div>
+          <label className="field-inline" title={UNCONFIRMED_HELP}>
+            <input
+              type="checkbox"
+              checked={unconfirmed === "omit"}
+              onChange={(e) => {
+                const next = new URLSearchParams(params);
+                if (e.target.checked) next.set("unconfirmed", "omit");
+                else next.delete("unconfirmed");
+                setParams(next, { replace: true });
+              }}
+            />
+            Leave out unconfirmed assist proposals
+          </label>
           <Link className="button" to={`/datasets/${String(dataset.id)}#export`}>
             Export
           </Link>
@@ -79,6 +93,7 @@ function StatsBody({ stats, revision }: { stats: DatasetStats; revision: Revisio
         <em>{optionOf(REVISIONS, revision).label.toLowerCase()}</em>
         {stats.skipped_tracks > 0 && <>; {plural(stats.skipped_tracks, "track")} skipped (no such revision)</>}.
       </p>
+      <ProvenanceLine stats={stats} />
       {!hasTracks && <EmptyStats stats={stats} revision={revision} />}
       {overall.errors.length > 0 && (
         <ul className="warnings" aria-label="Problems">
@@ -96,6 +111,19 @@ function StatsBody({ stats, revision }: { stats: DatasetStats; revision: Revisio
       <BorSection stats={stats} />
       {stats.videos.length > 0 && <VideosTable stats={stats} />}
     </div>
+  );
+}
+
+/** Frames by provenance: a person's, an assist's proposal someone confirmed, or not yet. */
+function ProvenanceLine({ stats }: { stats: DatasetStats }) {
+  const { human, confirmed, unconfirmed } = stats.provenance_frames;
+  if (confirmed + unconfirmed === 0) return null;
+  return (
+    <p className="small" aria-label="Frames by provenance">
+      Frames: {plural(human, "human frame")}, {plural(confirmed, "confirmed assist proposal")},{" "}
+      {plural(unconfirmed, "unconfirmed assist proposal")}
+      {stats.unconfirmed === "omit" ? " (left out of the figures below: counted as not visible)." : "."}
+    </p>
   );
 }
 

@@ -1,4 +1,4 @@
-import type { ExportFormat, RevisionPolicy } from "../../api/datasetsApi";
+import type { ExportFormat, RevisionPolicy, Unconfirmed } from "../../api/datasetsApi";
 
 /** The choices of the export panel and the statistics page, with the words the UI shows. */
 
@@ -17,12 +17,12 @@ export const FORMATS: Option<ExportFormat>[] = [
   {
     value: "tapvid",
     label: "TAP-Vid pickle (.pkl)",
-    help: "{video: {video, points, occluded}} with points normalised to [0, 1], as the TAP-Vid evaluation code opens it. Holds every frame as raw pixels, so it is large.",
+    help: "{video: {video, points, occluded, provenance}} with points normalised to [0, 1], as the TAP-Vid evaluation code opens it (it ignores provenance). Holds every frame as raw pixels, so it is large.",
   },
   {
     value: "csv",
     label: "CSV (.zip)",
-    help: "One row per track and frame: video, track_id, kind, object_id, frame, x, y, visible, phase, revision_id; plus export.json.",
+    help: "One row per track and frame: video, track_id, kind, object_id, frame, x, y, visible, phase, revision_id, provenance; plus export.json.",
   },
 ];
 
@@ -39,6 +39,9 @@ export const REVISIONS: Option<RevisionPolicy>[] = [
   { value: "phase2", label: "Phase 2 only", help: "The newest phase-2 (expert refinement) revision; tracks without one are skipped." },
   { value: "phase3", label: "Phase 3 only", help: "The newest phase-3 (second refinement) revision; tracks without one are skipped." },
 ];
+
+export const UNCONFIRMED_HELP =
+  "Frames a track assist proposed that no refiner confirmed: left out, they are not visible in the ITTO and TAP-Vid arrays, listed as unlabelled_frames in the sidecar, and have no CSV row.";
 
 export function isRevisionPolicy(value: string | null): value is RevisionPolicy {
   return REVISIONS.some((r) => r.value === value);
@@ -63,8 +66,14 @@ export function cliOutput(datasetName: string, format: ExportFormat): string {
 }
 
 /** The `tracklabel export` command that writes the same export on the server, without the browser. */
-export function cliCommand(datasetName: string, format: ExportFormat, revision: RevisionPolicy): string {
+export function cliCommand(
+  datasetName: string,
+  format: ExportFormat,
+  revision: RevisionPolicy,
+  unconfirmed: Unconfirmed = "keep",
+): string {
   const parts = ["tracklabel", "export", shellQuote(datasetName), shellQuote(cliOutput(datasetName, format))];
   parts.push("--format", format, "--revision", revision);
+  if (unconfirmed !== "keep") parts.push("--unconfirmed", unconfirmed);
   return parts.join(" ");
 }
