@@ -40,10 +40,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import assist_scenes
 
 from tracklabel import migrate
-from tracklabel.assist import service
+from tracklabel.assist import frames, service
 from tracklabel.assist.engine import Gray, Keyframe, Mode, Status
 from tracklabel.db import Database
 from tracklabel.media import service as media_service
+from tracklabel.media.models import Video as VideoRow
 from tracklabel.media.storage import MediaStore
 from tracklabel.synth import generate, write_synthetic
 
@@ -101,7 +102,7 @@ def evaluate(video: Video, rng: np.random.Generator, tallies: dict[tuple[int, Mo
     w, h = video.size
     t = len(video.gray)
 
-    def read(first: int, last: int, window: service.Window) -> list[Gray]:
+    def read(first: int, last: int, window: frames.Window) -> list[Gray]:
         return [window.crop(video.gray[k]) for k in range(first, last + 1)]
 
     unfillable = 0
@@ -169,44 +170,91 @@ def verdict(tallies: dict[tuple[int, Mode], Tally]) -> bool:
     return ok
 
 
-def speed_1080p(tmp: Path, spans: int) -> None:
-    """assist_span on stored 1080p JPEGs, 100-frame spans (101 frames read each)."""
-    db_path = tmp / "bench.sqlite"
-    url = f"sqlite:///{db_path}"
+@dataclass(frozen=True)
+class HdVideo:
+    name: str
+    frames_dir: Path
+    tracks: NDArray[np.floating]  # [N, T, 2]
+    occluded: NDArray[np.bool_]
+    slow: NDArray[np.bool_]  # [N] background points: followed through the whole span
+
+
+def hd_synth(tmp: Path) -> HdVideo:
+    synth = generate(11, 101, 1920, 1080, num_objects=3, points_per_object=8, background_points=8)
+    paths = write_synthetic(synth, tmp / "hd-synth", name="hd-synth")
+    slow = synth.point_object_ids == 0
+    return HdVideo("synth", paths.frames_dir, synth.target_points, synth.occluded, slow)
+
+
+def hd_photos(tmp: Path) -> HdVideo:
+    scene = assist_scenes.render(1, num_frames=101, width=1920, height=1080, points=8)
+    folder = tmp / "hd-photos"
+    folder.mkdir()
+    for t, frame in enumerate(scene.frames):
+        cv2.imwrite(str(folder / f"{t}.png"), frame[..., ::-1], [cv2.IMWRITE_PNG_COMPRESSION, 1])
+    return HdVideo("photos", folder, scene.tracks, scene.occluded, scene.layer == 0)
+
+
+def speed_1080p(tmp: Path, spans: int, videos: list[HdVideo]) -> None:
+    """assist_span on stored (ingested) 1080p JPEGs, 100-frame spans (101 frames read each)."""
+    url = f"sqlite:///{tmp / 'bench.sqlite'}"
     migrate.upgrade(url)
     db = Database(url)
     store = MediaStore(tmp / "media")
-    synth = generate(11, 101, 1920, 1080, num_objects=3, points_per_object=8, background_points=8)
-    paths = write_synthetic(synth, tmp / "hd", name="hd")
     with db.session() as s:
         ds = media_service.create_dataset(s, "bench-assist")
-        options = media_service.IngestOptions(JPEG_QUALITY, 10**11)
-        video = media_service.ingest(s, store, ds, paths.frames_dir, options, name="hd").video
-        s.expunge(video)
-    vis = ~synth.occluded
+    for hd in videos:
+        with db.session() as s:
+            options = media_service.IngestOptions(JPEG_QUALITY, 10**11)
+            dataset = media_service.get_dataset(s, ds.id)
+            video = media_service.ingest(
+                s, store, dataset, hd.frames_dir, options, name=hd.name
+            ).video
+            s.expunge(video)
+        size = np.mean([store.frame_path(video.storage_key, t).stat().st_size for t in range(101)])
+        print(f"\n1080p {hd.name}: stored JPEGs {size / 1024:.0f} KB a frame on average")
+        _time_spans(store, video, hd, spans)
+    db.dispose()
+
+
+def _time_spans(store: MediaStore, video: VideoRow, hd: HdVideo, spans: int) -> None:
+    vis = ~hd.occluded
     ends = [n for n in range(len(vis)) if vis[n, 0] and vis[n, 100]]
-    # Background points (slow pan: followed through the whole span) and object points (fast,
-    # turning: chains often cut early, so less tracking work), half and half.
-    back = [n for n in ends if synth.point_object_ids[n] == 0][: spans // 2]
-    tracks = back + [n for n in ends if n not in back][: spans - len(back)]
-    for mode in (Mode.flow, Mode.linear):
-        times, proposed = [], []
+    # Points that are followed through the whole span (more tracking work) and points on fast,
+    # turning objects (chains often cut early), half and half.
+    slow = [n for n in ends if hd.slow[n]][: spans // 2]
+    tracks = slow + [n for n in ends if n not in slow][: spans - len(slow)]
+    runs = (
+        ("flow, cold", Mode.flow, True),
+        ("flow, warm", Mode.flow, False),
+        ("linear", Mode.linear, True),
+    )
+    for label, mode, cold in runs:
+        times, cpu, proposed = [], [], []
         for n in tracks:
-            gt = synth.target_points[n]
+            gt = hd.tracks[n]
             keys = [
                 Keyframe(0, float(gt[0, 0]), float(gt[0, 1]), True),
                 Keyframe(100, float(gt[100, 0]), float(gt[100, 1]), True),
             ]
+            if cold:  # nothing decoded yet (the first request on a span)
+                frames.cache.clear()
+            began = time.process_time()  # every thread of the process: the work, whatever the load
             result = service.assist_span(store, video, keys, (0, 100), mode)
+            cpu.append(time.process_time() - began)
             times.append(result.seconds)
             proposed.append(int((result.status == Status.proposed).sum()))
-        t = np.array(times) * 1000
+        t, c = np.array(times) * 1000, np.array(cpu) * 1000
         print(
-            f"1080p, 100-frame span, {mode.value:<6}: p50 {np.median(t):6.1f} ms, max "
-            f"{t.max():6.1f} ms over {len(t)} spans (101 stored JPEGs read, decoded, "
-            f"cropped); proposed frames per span: {proposed}"
+            f"  100-frame span, {label:<10}: p50 {np.median(t):6.1f} ms, max {t.max():6.1f} ms "
+            f"wall; CPU p50 {np.median(c):6.1f} ms; {len(t)} spans, proposed frames per span: "
+            f"{proposed}"
         )
-    db.dispose()
+    print(
+        "  (cold: 101 stored JPEGs read and decoded; warm: the same span again, frames decoded "
+        "by the previous request; CPU counts every thread: on an idle 2-core machine the wall "
+        "time of a cold span is about CPU / 2, decoding being most of it)"
+    )
 
 
 def main() -> int:
@@ -252,7 +300,10 @@ def main() -> int:
             print(f"\nreal-looking video skipped: {assist_scenes.DATA} is missing")
 
     with tempfile.TemporaryDirectory() as tmp:
-        speed_1080p(Path(tmp), 4 if args.quick else 10)
+        hd = [hd_synth(Path(tmp))]
+        if not args.quick and assist_scenes.available():
+            hd.append(hd_photos(Path(tmp)))
+        speed_1080p(Path(tmp), 4 if args.quick else 10, hd)
     load = os.getloadavg()
     print(
         f"load average at end: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; "

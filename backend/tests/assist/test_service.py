@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from tests.factories import synth_video
-from tracklabel.assist import service
+from tracklabel.assist import frames, service
 from tracklabel.assist.engine import Keyframe, Mode, Status
 from tracklabel.db import Database
 from tracklabel.errors import InvalidInput, NotFound
@@ -82,11 +82,11 @@ def test_a_crop_too_small_is_computed_again_on_whole_frames(
     video, synth = stored
     n = steady_track(synth)
     keys = keyframes(synth, n, [2, 14])
-    whole = service.Window.whole(video.width, video.height)
+    whole = frames.Window.whole(video.width, video.height)
     monkeypatch.setattr(service, "search_window", lambda *_: whole)
     reference = service.assist_span(store, video, keys, (2, 14), Mode.flow)
     x, y = int(keys[0].x), int(keys[0].y)
-    tiny = service.Window(max(0, x - 4), max(0, y - 4), x + 5, y + 5)
+    tiny = frames.Window(max(0, x - 4), max(0, y - 4), x + 5, y + 5)
     monkeypatch.setattr(service, "search_window", lambda *_: tiny)
     out = service.assist_span(store, video, keys, (2, 14), Mode.flow)
     np.testing.assert_array_equal(out.status, reference.status)
@@ -110,13 +110,13 @@ def test_search_window_grows_with_the_hop() -> None:
     near = [Keyframe(0, 1000, 600, True), Keyframe(5, 1010, 600, True)]
     far = [Keyframe(0, 100, 100, True), Keyframe(5, 400, 100, True)]
     m = service.MIN_MARGIN
-    assert service.search_window(near, 1920, 1080) == service.Window(
+    assert service.search_window(near, 1920, 1080) == frames.Window(
         1000 - m, 600 - m, 1010 + m + 1, 600 + m + 1
     )
     w = service.search_window(far, 1920, 1080)
     assert (w.x0, w.x1) == (0, 701) and (w.y0, w.y1) == (0, 401)
     hidden = [Keyframe(0, 100, 100, False), Keyframe(5, 400, 100, False)]
-    assert service.search_window(hidden, 640, 480) == service.Window.whole(640, 480)
+    assert service.search_window(hidden, 640, 480) == frames.Window.whole(640, 480)
 
 
 @pytest.mark.parametrize(
@@ -156,3 +156,24 @@ def test_a_missing_frame_is_a_clear_error(
     store.frame_path(video.storage_key, 3).unlink()
     with pytest.raises(NotFound, match="frame 3 is missing"):
         service.assist_span(store, video, keyframes(synth, n, [0, 6]), (0, 6), Mode.flow)
+
+
+def test_decoded_frames_are_cached_within_a_byte_budget(
+    stored: tuple[Video, SynthVideo], store: MediaStore
+) -> None:
+    video, _ = stored
+    frames.cache.clear()
+    whole = frames.Window.whole(video.width, video.height)
+    first = frames.read_frames(store, video, 0, 3, whole)
+    hits = frames.cache.hits
+    again = frames.read_frames(store, video, 0, 3, whole)
+    assert frames.cache.hits == hits + 4
+    assert all(a is b or np.shares_memory(a, b) for a, b in zip(first, again, strict=True))
+    assert not again[0].flags.writeable  # shared between requests: nobody may draw on it
+
+    small = frames.GrayCache(max_bytes=3 * first[0].nbytes)
+    for t, f in enumerate(first):
+        small.put(("k", t), f)
+    assert small.nbytes == 3 * first[0].nbytes
+    assert small.get(("k", 0)) is None  # the oldest went out
+    assert small.get(("k", 3)) is not None

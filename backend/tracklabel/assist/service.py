@@ -15,16 +15,14 @@ import logging
 import math
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from pathlib import Path
 
-import cv2
 import numpy as np
 from numpy.typing import NDArray
 from sqlalchemy.orm import Session
 
 from tracklabel.assist.engine import Gray, Keyframe, Mode, SpanProposal, Status, propose
+from tracklabel.assist.frames import Window, read_frames
 from tracklabel.auth.models import User
 from tracklabel.db import utcnow
 from tracklabel.errors import Conflict, Forbidden, InvalidInput, NotFound
@@ -36,26 +34,6 @@ log = logging.getLogger(__name__)
 
 MAX_SPAN_FRAMES = 500
 MIN_MARGIN = 256
-DECODE_THREADS = 4
-
-_pool = ThreadPoolExecutor(max_workers=DECODE_THREADS, thread_name_prefix="assist-decode")
-
-
-@dataclass(frozen=True)
-class Window:
-    """A crop of the frames: columns x0..x1, rows y0..y1 (end-exclusive), video pixels."""
-
-    x0: int
-    y0: int
-    x1: int
-    y1: int
-
-    @classmethod
-    def whole(cls, width: int, height: int) -> Window:
-        return cls(0, 0, width, height)
-
-    def crop(self, image: Gray) -> Gray:
-        return image[self.y0 : self.y1, self.x0 : self.x1]
 
 
 @dataclass(frozen=True)
@@ -88,28 +66,6 @@ def search_window(keys: Sequence[Keyframe], width: int, height: int) -> Window:
         min(width, math.ceil(max(xs)) + margin + 1),
         min(height, math.ceil(max(ys)) + margin + 1),
     )
-
-
-def _decode(path: Path, t: int, window: Window, size: tuple[int, int]) -> Gray:
-    decoded = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
-    if decoded is None or decoded.shape != (size[1], size[0]):
-        raise NotFound(f"frame {t} is missing or damaged in the media directory")
-    # A copy, so the whole decoded frame is freed at once.
-    gray: Gray = np.asarray(decoded, dtype=np.uint8)
-    return np.ascontiguousarray(window.crop(gray))
-
-
-def read_frames(
-    store: MediaStore, video: Video, start: int, end: int, window: Window
-) -> list[Gray]:
-    """Frames start..end as grayscale crops to ``window``, decoded in parallel."""
-    size = (video.width, video.height)
-    paths = [store.frame_path(video.storage_key, t) for t in range(start, end + 1)]
-    jobs = [
-        _pool.submit(_decode, path, t, window, size)
-        for t, path in zip(range(start, end + 1), paths, strict=True)
-    ]
-    return [job.result() for job in jobs]
 
 
 def check_keyframes(keyframes: Sequence[Keyframe], video: Video) -> list[Keyframe]:
