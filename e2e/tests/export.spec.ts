@@ -83,8 +83,10 @@ test("CSV export: one row per track and frame, plus the header", async ({ page }
   await expect(panel.getByRole("status").filter({ hasText: "Saved" })).toContainText(`${fixture.tracks} tracks, 0 skipped`);
 
   const csv = zipText(out, `${fixture.dataset.name}.csv`).trimEnd().split(/\r?\n/);
-  expect(csv[0]).toBe("video,track_id,kind,object_id,frame,x,y,visible,phase,revision_id");
+  expect(csv[0]).toBe("video,track_id,kind,object_id,frame,x,y,visible,phase,revision_id,provenance");
   expect(csv).toHaveLength(fixture.tracks * FRAMES + 1);
+  // Crowd answers only: every frame is a person's.
+  expect(new Set(csv.slice(1).map((r) => r.split(",")[10]))).toEqual(new Set(["human"]));
   // The background track is hidden on frames 10–13, as the worker answered.
   const background = csv.slice(1).filter((r) => r.split(",")[2] === "background");
   expect(background.filter((r) => r.split(",")[7] === "0").map((r) => Number(r.split(",")[4]))).toEqual([10, 11, 12, 13]);
