@@ -21,5 +21,5 @@ RUN pip install --no-cache-dir ./backend && useradd --system --home /data trackl
 COPY --from=frontend /src/frontend/dist frontend/dist
 USER tracklabel
 EXPOSE 8000
-HEALTHCHECK --interval=30s --timeout=5s CMD python -c "import urllib.request,sys; sys.exit(urllib.request.urlopen('http://127.0.0.1:8000/healthz').status != 200)"
+HEALTHCHECK --interval=30s --timeout=5s CMD python -c "import urllib.request,sys; sys.exit(urllib.request.urlopen('http://127.0.0.1:8000/readyz').status != 200)"
 CMD ["sh", "-c", "tracklabel db upgrade && tracklabel serve --host 0.0.0.0 --port 8000 --workers ${TRACKLABEL_WORKERS:-2}"]

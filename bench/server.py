@@ -1,26 +1,21 @@
-"""Start a real Tracklabel server on a fresh database for a benchmark, and stop it after."""
+"""Start real Tracklabel servers on a fresh database for a benchmark, and stop them after
+(the process handling is the tests' own: backend/tests/servers.py)."""
 
 from __future__ import annotations
 
 import os
-import socket
-import subprocess
 import sys
 import tempfile
-import time
-import urllib.request
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "backend"))
+from tests import servers  # noqa: E402
+from tests.servers import free_port  # noqa: E402
 
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+__all__ = ["ROOT", "bench_environment", "free_port", "percentile", "running_server", "wait_healthy"]
 
 
 @contextmanager
@@ -37,35 +32,22 @@ def bench_environment(database_url: str | None = None) -> Iterator[tuple[Path, s
         yield var, url
 
 
+def server_env(var: Path, url: str) -> dict[str, str]:
+    return {"TRACKLABEL_VAR_DIR": str(var), "TRACKLABEL_DATABASE_URL": url}
+
+
 @contextmanager
-def running_server(var: Path, url: str, port: int | None = None) -> Iterator[str]:
-    port = port or free_port()
-    env = {**os.environ, "TRACKLABEL_VAR_DIR": str(var), "TRACKLABEL_DATABASE_URL": url}
-    proc = subprocess.Popen(
-        [str(ROOT / ".venv" / "bin" / "tracklabel"), "serve", "--port", str(port)],
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=open(os.environ.get("BENCH_SERVER_LOG", os.devnull), "w"),  # noqa: SIM115
-    )
-    base = f"http://127.0.0.1:{port}"
-    try:
-        wait_healthy(base)
-        yield base
-    finally:
-        proc.terminate()
-        proc.wait(timeout=10)
+def running_server(var: Path, url: str) -> Iterator[str]:
+    """One `tracklabel serve` on ``var`` and ``url`` (stderr to $BENCH_SERVER_LOG if set);
+    yields its base URL."""
+    log = os.environ.get("BENCH_SERVER_LOG")
+    with servers.running_server(server_env(var, url), log=Path(log) if log else None) as s:
+        yield s.base
 
 
 def wait_healthy(base: str) -> None:
-    """Wait until ``base``/healthz answers 200 (10 s at most)."""
-    for _ in range(200):
-        try:
-            with urllib.request.urlopen(f"{base}/healthz", timeout=1) as r:
-                if r.status == 200:
-                    return
-        except OSError:
-            time.sleep(0.05)
-    raise RuntimeError(f"the server at {base} did not start")
+    """Wait until ``base``/healthz answers 200."""
+    servers.wait_ready(base, "/healthz", timeout=10)
 
 
 def percentile(values: list[float], q: float) -> float:

@@ -30,7 +30,9 @@ export TRACKLABEL_FRONTEND_DIST="$repo/frontend/dist"
 "$tracklabel" seed-demo 2>&1 | sed '/━/d'
 
 # Not exec: the EXIT trap must run to delete the var dir when Playwright stops the server.
-"$tracklabel" serve --host 127.0.0.1 --port "$port" &
+# The server logs a JSON line per request: keep those of failed requests (4xx, 5xx) only.
+"$tracklabel" serve --host 127.0.0.1 --port "$port" \
+  2> >(grep --line-buffered -v '"msg":"http.request".*"status":[23][0-9][0-9]' >&2) &
 server=$!
 trap 'kill "$server" 2>/dev/null || true; wait "$server" 2>/dev/null || true; cleanup' EXIT INT TERM
 wait "$server"

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import fcntl
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 from alembic import context
 from sqlalchemy import Connection
 
@@ -10,6 +14,7 @@ from tracklabel.db import make_engine
 from tracklabel.settings import get_settings
 
 target_metadata = models.Base.metadata
+_MIGRATION_LOCK = 0x7472_6B6C  # any fixed number: the key of the advisory lock
 
 
 def _run(connection: Connection) -> None:
@@ -21,6 +26,9 @@ def _run(connection: Connection) -> None:
     try:
         _configure(connection)
         with context.begin_transaction():
+            if connection.dialect.name == "postgresql":
+                # (ends with the transaction)
+                connection.exec_driver_sql(f"SELECT pg_advisory_xact_lock({_MIGRATION_LOCK})")
             context.run_migrations()
         if sqlite:
             broken = connection.exec_driver_sql("PRAGMA foreign_key_check").fetchall()
@@ -29,6 +37,24 @@ def _run(connection: Connection) -> None:
     finally:
         if sqlite:
             connection.exec_driver_sql("PRAGMA foreign_keys=ON")
+
+
+@contextmanager
+def _one_upgrade_at_a_time(connection: Connection) -> Iterator[None]:
+    """App processes that start together each run `tracklabel db upgrade`: they go one at a
+    time, and the later ones find the schema at head. Postgres: an advisory lock (taken in
+    the transaction, in _run); SQLite: a lock file next to the database, held until the
+    commit."""
+    database = connection.engine.url.database
+    if connection.dialect.name != "sqlite" or not database or database == ":memory:":
+        yield
+        return
+    with open(f"{database}.migrate-lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
 
 
 def _configure(connection: Connection) -> None:
@@ -48,7 +74,7 @@ def run_migrations_online() -> None:
         return
     url = context.config.get_main_option("sqlalchemy.url") or get_settings().database_url
     engine = make_engine(url)
-    with engine.connect() as conn:
+    with engine.connect() as conn, _one_upgrade_at_a_time(conn):
         _run(conn)
         conn.commit()
     engine.dispose()

@@ -10,7 +10,7 @@ from fastapi.testclient import TestClient
 from sqlalchemy import text
 
 from tests import dbutil
-from tracklabel import migrate
+from tracklabel import logs, migrate
 from tracklabel.api.app import create_app
 from tracklabel.auth import service as auth_service
 from tracklabel.auth.models import Role
@@ -32,6 +32,9 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
 
 def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line("markers", "db: uses the database (run on SQLite and Postgres)")
+    # The apps the tests make log in the tests' own thread, so each line is captured with
+    # the test that logged it.
+    logs.configure("json", background=False)
 
 
 @pytest.fixture(scope="session")

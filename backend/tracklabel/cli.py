@@ -345,6 +345,59 @@ def create_worker(
 
 
 @app.command()
+def backup(
+    dest: Annotated[Path, typer.Argument(help="a new folder for the backup")],
+) -> None:
+    """Back up the database and the media to DEST while the server runs.
+
+    SQLite: a consistent snapshot of the database file; Postgres: pg_dump (needs the
+    PostgreSQL client tools). Put it back with `tracklabel restore DEST`.
+    """
+    from tracklabel.ops import backup as ops_backup
+
+    settings = _settings()
+    with domain_errors(), progress_bar() as bar:
+        task = bar.add_task("copy the media", total=None)
+        report = ops_backup.backup(
+            settings,
+            dest,
+            progress=lambda done, total: bar.update(task, completed=done, total=total),
+        )
+    err.print(
+        f"backed up the {report.database} database ({report.database_bytes / 1e6:.1f} MB) and "
+        f"{report.files} media files ({report.media_bytes / 1e6:.1f} MB) to {report.dest}",
+        highlight=False,
+    )
+
+
+@app.command()
+def restore(
+    source: Annotated[Path, typer.Argument(help="a folder written by `tracklabel backup`")],
+    force: Annotated[
+        bool, typer.Option("--force", help="replace the database and media that are there")
+    ] = False,
+) -> None:
+    """Put a backup back as the configured database and media directory (stop the server
+    first). Then run `tracklabel db upgrade` if the backup is from an older version."""
+    from tracklabel.ops import backup as ops_backup
+
+    settings = _settings()
+    with domain_errors():
+        report = ops_backup.restore(settings, source, force=force)
+    for path in report.moved_aside:
+        err.print(f"moved what was there to {path}", highlight=False)
+    err.print(
+        f"restored the {report.database} database and {report.files} media files from {source}",
+        highlight=False,
+    )
+    heads = migrate.current_heads(settings.database_url)
+    if heads != migrate.head_revisions():
+        err.print(
+            "[yellow]the restored database is behind this version:[/] run `tracklabel db upgrade`"
+        )
+
+
+@app.command()
 def serve(
     host: str = "127.0.0.1",
     port: int = 8000,
@@ -353,14 +406,20 @@ def serve(
     """Serve the web application."""
     import uvicorn
 
-    _settings()
+    from tracklabel import logs
+
+    settings = _settings()
+    logs.configure(settings.log_format)
     uvicorn.run(
         "tracklabel.api.asgi:app",
         host=host,
         port=port,
         workers=workers,
         log_level="info",
+        # The application logs every request itself (tracklabel.api.observe), in the same
+        # format as uvicorn's own lines.
         access_log=False,
+        log_config=logs.uvicorn_log_config(),
     )
 
 

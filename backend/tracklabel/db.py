@@ -10,7 +10,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from sqlalchemy import DateTime, Engine, MetaData, create_engine, event
+from sqlalchemy import DateTime, Engine, MetaData, create_engine, event, text
 from sqlalchemy.engine import Dialect, ExceptionContext
 from sqlalchemy.orm import DeclarativeBase, Session, sessionmaker
 from sqlalchemy.types import TypeDecorator
@@ -167,6 +167,8 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
     kwargs.setdefault("pool_size", 20)
     kwargs.setdefault("max_overflow", 20)
     kwargs.setdefault("pool_pre_ping", True)
+    # An unreachable server fails a request (and /readyz) in seconds, not at the TCP timeout.
+    kwargs.setdefault("connect_args", {"connect_timeout": 10})
     return create_engine(url, **kwargs)
 
 
@@ -193,6 +195,23 @@ class Database:
 
     def dispose(self) -> None:
         self.engine.dispose()
+
+
+def lock_row(session: Session, table: str, row_id: int) -> None:
+    """Hold row ``row_id`` of ``table`` until the transaction ends, so that checks made after
+    this call stay true until the writes that follow them commit, in every app process.
+
+    Postgres locks the row (``FOR NO KEY UPDATE``: inserts whose foreign keys point at it
+    go on). SQLite has no row locks, and its reads before a transaction's first write see an
+    older state: a no-op update takes the database's write lock, which serialises every
+    writer, and opens the transaction, so the reads after it see the latest commits.
+    """
+    if session.get_bind().dialect.name == "sqlite":
+        session.execute(text(f"UPDATE {table} SET id = id WHERE id = :id"), {"id": row_id})
+    else:
+        session.execute(
+            text(f"SELECT id FROM {table} WHERE id = :id FOR NO KEY UPDATE"), {"id": row_id}
+        )
 
 
 def on_rollback(session: Session, callback: Callable[[], None]) -> None:

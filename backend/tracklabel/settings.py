@@ -33,11 +33,17 @@ class Settings(BaseSettings):
     session_days: int = Field(default=14, gt=0)
     frontend_dist: Path = REPO_ROOT / "frontend" / "dist"
     cookie_secure: bool = False
+    # The server's log lines: one JSON object each (for log shippers), or plain text.
+    log_format: Literal["json", "text"] = "json"
     # Threads for blocking request work. FastAPI also needs one to serialise a sync route's
     # response before the request's transaction commits: a SQLite writer waiting for a thread
     # while every thread waits for its lock would deadlock, so there must be more threads
     # than requests in flight.
     threads: int = Field(default=64, ge=8, le=2048)
+    # Postgres connections per app process: up to pool size + overflow. With N processes
+    # on one server, N times that must stay below its max_connections.
+    db_pool_size: int = Field(default=20, ge=1, le=1000)
+    db_max_overflow: int = Field(default=20, ge=0, le=1000)
 
     @model_validator(mode="after")
     def _fill_defaults(self) -> Settings:

@@ -134,7 +134,8 @@ def test_an_unexpected_error_is_json_500(
         login(c, "admin", ADMIN_PASSWORD)
         r = c.get("/api/datasets")
     assert r.status_code == 500
+    rid = r.headers["X-Request-ID"]
     assert r.json() == {
         "error": "internal_error",
-        "detail": "something went wrong on the server; it was logged",
+        "detail": f"something went wrong on the server; it was logged (request {rid})",
     }

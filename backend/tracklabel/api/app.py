@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import gc
-import logging
 from collections.abc import AsyncIterator, Callable
 from contextlib import AbstractAsyncContextManager, asynccontextmanager
 
 import anyio.to_thread
 from fastapi import FastAPI
 
+from tracklabel import logs
 from tracklabel.api import (
     assist,
     auth,
@@ -28,7 +28,7 @@ from tracklabel.api import (
 )
 from tracklabel.api.errors import install_error_handlers
 from tracklabel.api.frontend import install_frontend
-from tracklabel.api.timing import ServerTimingMiddleware
+from tracklabel.api.observe import RequestMiddleware
 from tracklabel.db import Database
 from tracklabel.media.storage import MediaStore
 from tracklabel.settings import Settings, get_settings
@@ -50,7 +50,7 @@ def _lifespan(settings: Settings) -> Callable[[FastAPI], AbstractAsyncContextMan
 
 def create_app(settings: Settings | None = None, db: Database | None = None) -> FastAPI:
     settings = settings or get_settings()
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s")
+    logs.configure(settings.log_format)
     app = FastAPI(
         lifespan=_lifespan(settings),
         title="Tracklabel",
@@ -60,11 +60,21 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
         redoc_url=None,
     )
     app.state.settings = settings
-    app.state.db = db or Database(settings.database_url)
+    if db is None:
+        pool = (
+            {}
+            if settings.is_sqlite
+            else {
+                "pool_size": settings.db_pool_size,
+                "max_overflow": settings.db_max_overflow,
+            }
+        )
+        db = Database(settings.database_url, **pool)
+    app.state.db = db
     settings.media_root.mkdir(parents=True, exist_ok=True)
     app.state.store = MediaStore(settings.media_root)
     install_error_handlers(app)
-    app.add_middleware(ServerTimingMiddleware)
+    app.add_middleware(RequestMiddleware)
     # Routes are matched in order: the ones hit many times a second (answer saves, frames)
     # come first.
     for router in (

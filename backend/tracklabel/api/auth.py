@@ -3,6 +3,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Request, Response, status
 
 from tracklabel.api.deps import SESSION_COOKIE, AuthDep, SessionDep, SettingsDep
+from tracklabel.api.observe import note_user
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import LoginIn, SessionOut, UserOut, WorkerLinkIn
 from tracklabel.auth import service
@@ -12,7 +13,10 @@ from tracklabel.settings import Settings
 router = APIRouter(prefix="/api/auth", tags=["auth"], route_class=TransactionalRoute)
 
 
-def set_session_cookie(response: Response, settings: Settings, issued: IssuedSession) -> SessionOut:
+def set_session_cookie(
+    request: Request, response: Response, settings: Settings, issued: IssuedSession
+) -> SessionOut:
+    note_user(request.scope, issued.user.id)
     response.set_cookie(
         SESSION_COOKIE,
         issued.token,
@@ -27,21 +31,29 @@ def set_session_cookie(response: Response, settings: Settings, issued: IssuedSes
 
 @router.post("/login")
 def login(
-    body: LoginIn, response: Response, session: SessionDep, settings: SettingsDep
+    body: LoginIn,
+    request: Request,
+    response: Response,
+    session: SessionDep,
+    settings: SettingsDep,
 ) -> SessionOut:
     user = service.authenticate(session, body.username, body.password)
     return set_session_cookie(
-        response, settings, service.start_session(session, user, settings.session_days)
+        request, response, settings, service.start_session(session, user, settings.session_days)
     )
 
 
 @router.post("/worker-link")
 def worker_link(
-    body: WorkerLinkIn, response: Response, session: SessionDep, settings: SettingsDep
+    body: WorkerLinkIn,
+    request: Request,
+    response: Response,
+    session: SessionDep,
+    settings: SettingsDep,
 ) -> SessionOut:
     user = service.worker_from_link(session, settings.secret_key, body.token)
     return set_session_cookie(
-        response, settings, service.start_session(session, user, settings.session_days)
+        request, response, settings, service.start_session(session, user, settings.session_days)
     )
 
 

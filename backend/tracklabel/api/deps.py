@@ -11,7 +11,9 @@ from typing import Annotated, TypeVar
 from fastapi import Depends, Request
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
+from starlette.types import Scope
 
+from tracklabel.api.observe import note_user
 from tracklabel.auth import service as auth_service
 from tracklabel.auth import tokens
 from tracklabel.auth.models import Role, User
@@ -90,21 +92,27 @@ def check_credentials(resolved: tuple[User, str] | None, creds: Credentials) -> 
 
 
 def get_auth(request: Request, session: SessionDep) -> tuple[User, str]:
-    return authenticate(session, Credentials.of(request))
+    found = authenticate(session, Credentials.of(request))
+    note_user(request.scope, found[0].id)
+    return found
 
 
 T = TypeVar("T")
 P = TypeVar("P")
 
 
-def _run_authenticated(db: Database, creds: Credentials, work: Callable[[Session, User], T]) -> T:
+def _run_authenticated(
+    db: Database, scope: Scope, creds: Credentials, work: Callable[[Session, User], T]
+) -> T:
     with db.session() as session:
         user, _csrf = authenticate(session, creds)
+        note_user(scope, user.id)
         return work(session, user)
 
 
 def _run_with_lookup(
     db: Database,
+    scope: Scope,
     creds: Credentials,
     lookup: Callable[[Session, str, dt.datetime], tuple[User, str, P] | None],
     work: Callable[[Session, User, P], T],
@@ -114,6 +122,7 @@ def _run_with_lookup(
         resolved = auth_service.active_only(found[:2] if found is not None else None)
         user, _csrf = check_credentials(resolved, creds)
         assert found is not None  # check_credentials answered 401 otherwise
+        note_user(scope, user.id)
         return work(session, user, found[2])
 
 
@@ -128,7 +137,7 @@ async def in_one_thread_with(
     the same checks as ``authenticate`` then apply before ``work`` runs."""
     db: Database = request.app.state.db
     creds = Credentials.of(request)
-    return await run_in_threadpool(_run_with_lookup, db, creds, lookup, work)
+    return await run_in_threadpool(_run_with_lookup, db, request.scope, creds, lookup, work)
 
 
 async def in_one_thread(request: Request, work: Callable[[Session, User], T]) -> T:
@@ -140,7 +149,9 @@ async def in_one_thread(request: Request, work: Callable[[Session, User], T]) ->
     authenticated user; the response is built back on the event loop.
     """
     db: Database = request.app.state.db
-    return await run_in_threadpool(_run_authenticated, db, Credentials.of(request), work)
+    return await run_in_threadpool(
+        _run_authenticated, db, request.scope, Credentials.of(request), work
+    )
 
 
 AuthDep = Annotated[tuple[User, str], Depends(get_auth, scope="function")]

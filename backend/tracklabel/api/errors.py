@@ -11,6 +11,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
+from tracklabel.api.observe import REQUEST_ID_HEADER, request_id, route_template
 from tracklabel.errors import DomainError
 
 log = logging.getLogger(__name__)
@@ -39,9 +40,22 @@ def install_error_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(Exception)
     async def unexpected_error(request: Request, exc: Exception) -> JSONResponse:
-        # A bug, not bad input: logged with its traceback, answered as JSON like every error.
-        log.exception("api.error.unexpected path=%s", request.url.path, exc_info=exc)
-        return _json(500, "internal_error", "something went wrong on the server; it was logged")
+        # A bug, not bad input: logged with its traceback, answered as JSON like every error,
+        # with the request id that finds the log line (this response is made outside the
+        # middleware that adds it to the others).
+        rid = request_id(request.scope) or ""
+        log.exception(
+            "api.error.unexpected",
+            exc_info=exc,
+            extra={"fields": {"request_id": rid, "route": route_template(request.scope)}},
+        )
+        response = _json(
+            500,
+            "internal_error",
+            f"something went wrong on the server; it was logged (request {rid})",
+        )
+        response.headers[REQUEST_ID_HEADER] = rid
+        return response
 
     @app.exception_handler(StarletteHTTPException)
     async def http_error(_request: Request, exc: StarletteHTTPException) -> JSONResponse:

@@ -144,12 +144,17 @@ def _assignment_out(a: service.Assignment) -> AssignmentOut:
 
 @router.post("/enter/{token}")
 def enter(
-    token: str, body: EnterIn, response: Response, session: SessionDep, settings: SettingsDep
+    token: str,
+    body: EnterIn,
+    request: Request,
+    response: Response,
+    session: SessionDep,
+    settings: SettingsDep,
 ) -> EnterOut:
     """A worker arrives through a campaign link with the crowd platform's ids."""
     user, campaign = campaigns.enter_campaign(session, settings.secret_key, token, body.params)
     issued = auth_service.start_session(session, user, settings.session_days)
-    out = set_session_cookie(response, settings, issued)
+    out = set_session_cookie(request, response, settings, issued)
     return EnterOut(
         user=out.user,
         csrf_token=out.csrf_token,

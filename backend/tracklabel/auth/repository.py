@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import datetime as dt
 from collections.abc import Sequence
+from typing import cast
 
-from sqlalchemy import ColumnElement, bindparam, delete, func, or_, select
+from sqlalchemy import ColumnElement, Table, bindparam, delete, func, or_, select
 from sqlalchemy.orm import Session
+from sqlalchemy.sql.dml import Insert
 
 from tracklabel.auth.models import AuthSession, Role, User
 
@@ -23,6 +25,27 @@ def get_user_by_external_id(session: Session, platform: str, external_id: str) -
     return session.scalar(
         select(User).where(User.platform == platform, User.external_id == external_id)
     )
+
+
+def insert_platform_worker(
+    session: Session, *, display_name: str, platform: str, external_id: str
+) -> None:
+    """Add a crowd platform's worker unless they are there already: two first arrivals at
+    once (two tabs, two app processes) make one user, not a unique-constraint error."""
+    table = cast(Table, User.__table__)
+    stmt: Insert
+    if session.get_bind().dialect.name == "postgresql":
+        from sqlalchemy.dialects.postgresql import insert as pg_insert
+
+        stmt = pg_insert(table).on_conflict_do_nothing(index_elements=["platform", "external_id"])
+    else:
+        from sqlalchemy.dialects.sqlite import insert as sqlite_insert
+
+        stmt = sqlite_insert(table).on_conflict_do_nothing(
+            index_elements=["platform", "external_id"]
+        )
+    values = {"display_name": display_name, "role": Role.worker, "platform": platform}
+    session.execute(stmt, {**values, "external_id": external_id})
 
 
 def list_users(session: Session, role: Role | None = None) -> list[User]:

@@ -134,6 +134,16 @@ def create_worker(
         existing = repository.get_user_by_external_id(session, platform, external_id)
         if existing is not None:
             return existing
+        repository.insert_platform_worker(
+            session,
+            display_name=display_name.strip()[:128],
+            platform=platform,
+            external_id=external_id,
+        )
+        user = repository.get_user_by_external_id(session, platform, external_id)
+        assert user is not None  # inserted now, or by whoever got there first
+        log.info("auth.worker.created user_id=%s platform=%s", user.id, platform)
+        return user
     user = User(
         display_name=display_name.strip()[:128],
         role=Role.worker,

@@ -13,6 +13,7 @@ from sqlalchemy.sql.dml import ReturningInsert
 
 from tracklabel.auth.models import User
 from tracklabel.auth.repository import LIVE_SESSION
+from tracklabel.db import lock_row
 from tracklabel.media.models import Video
 from tracklabel.tasks.models import Campaign, CampaignVideo, Lease, Phase1Answer, Task
 from tracklabel.tracks.models import Query, Track, TrackRevision
@@ -154,10 +155,21 @@ def candidate_tasks(
     return list(session.scalars(stmt.order_by(order).limit(limit)))
 
 
+def lock_claimant(session: Session, user_id: int) -> None:
+    """One claim at a time per person: two tabs asking for work at once get the same lease."""
+    lock_row(session, "users", user_id)
+
+
+def lock_track(session: Session, track_id: int) -> None:
+    """Submissions of one track's segments go one at a time, so the last of them sees all the
+    others and writes the consensus (see service.submit)."""
+    lock_row(session, "tracks", track_id)
+
+
 def lock_task(session: Session, task_id: int) -> Task | None:
-    # Postgres: serialises slot checks on one task; SQLite ignores FOR UPDATE (its single
-    # writer already serialises them).
-    return session.scalar(select(Task).where(Task.id == task_id).with_for_update())
+    """The task, held for slot checks: live leases are counted and added one at a time."""
+    lock_row(session, "tasks", task_id)
+    return session.get(Task, task_id, populate_existing=True)
 
 
 def get_lease(session: Session, lease_id: int) -> Lease | None:

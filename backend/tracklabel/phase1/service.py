@@ -9,7 +9,6 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from sqlalchemy import text
 from sqlalchemy.exc import IntegrityError, OperationalError
 from sqlalchemy.orm import Session
 
@@ -36,11 +35,12 @@ def next_assignment(
 ) -> int | None:
     """The worker's current assignment, else a new one; None when there is no work left.
 
-    Runs in its own short transaction so the slot check and the claim are atomic: Postgres
-    locks the task row; SQLite takes its write lock first (a no-op update), which also makes
-    the snapshot fresh. Busy SQLite retries a few times. The request's own transaction (which
-    only read the session) is committed first, so a request never holds two pooled
-    connections at once: under load that would deadlock the pool.
+    Runs in its own short transaction so the slot check and the claim are atomic: the
+    person's row, then the task's, are held (db.lock_row: row locks on Postgres,
+    the write lock on SQLite, which also makes the snapshot fresh). Busy SQLite retries a
+    few times. The request's own transaction (which only read the session) is committed
+    first, so a request never holds two pooled connections at once: under load that would
+    deadlock the pool.
     """
     if request_session is not None:
         request_session.commit()
@@ -58,8 +58,7 @@ def next_assignment(
 
 
 def _claim(session: Session, campaign_id: int, user_id: int) -> int | None:
-    if session.get_bind().dialect.name == "sqlite":
-        session.execute(text("UPDATE campaigns SET id = id WHERE id = :c"), {"c": campaign_id})
+    repository.lock_claimant(session, user_id)
     campaign = campaigns.get_campaign(session, campaign_id)
     now = utcnow()
     current = repository.active_lease_for(session, user_id, campaign_id, now)
@@ -282,6 +281,13 @@ class SubmitResult:
 
 def submit(session: Session, lease_id: int, user: User) -> SubmitResult:
     p = _own(session, lease_id, user)
+    # Before anything is written: the track's submissions queue here, and what was read
+    # before the wait is read again, so whoever
+    # submits last sees every other submission (committed meanwhile, maybe by another app
+    # process) and consolidates the track; nobody double-submits.
+    repository.lock_track(session, p.track.id)
+    session.refresh(p.lease)
+    session.refresh(p.track)
     lease, task, track, query, video, campaign = (
         p.lease,
         p.task,

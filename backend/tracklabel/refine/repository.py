@@ -5,10 +5,11 @@ from __future__ import annotations
 import datetime as dt
 from collections.abc import Collection, Sequence
 
-from sqlalchemy import case, literal, or_, select, text, true
+from sqlalchemy import case, literal, or_, select, true
 from sqlalchemy.orm import Session, defer
 
 from tracklabel.auth.models import User
+from tracklabel.db import lock_row
 from tracklabel.media.models import Dataset, Video
 from tracklabel.phase1.repository import live_condition
 from tracklabel.refine.models import RefineQueue, RefineView, ReviewEvent
@@ -31,13 +32,12 @@ def list_queues(session: Session) -> list[RefineQueue]:
 
 
 def lock_track(session: Session, track_id: int) -> None:
-    """Serialise writers of one track: a row lock on Postgres; on SQLite the first write takes
-    the database's write lock, so the head read after it is fresh."""
-    session.execute(text("UPDATE tracks SET id = id WHERE id = :t"), {"t": track_id})
+    """Serialise writers of one track (the head read after it is fresh): see db.lock_row."""
+    lock_row(session, "tracks", track_id)
 
 
 def lock_queue(session: Session, queue_id: int) -> None:
-    session.execute(text("UPDATE refine_queues SET id = id WHERE id = :q"), {"q": queue_id})
+    lock_row(session, "refine_queues", queue_id)
 
 
 def tracks_of(

@@ -1,0 +1,133 @@
+"""Real `tracklabel serve` processes for tests and benchmarks: free ports, start, wait until
+ready, stop (the process and anything it started)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+# The venv's entry point when there is one (benchmarks, `make`), else this interpreter's.
+_VENV_CLI = ROOT / ".venv" / "bin" / "tracklabel"
+CLI = [str(_VENV_CLI)] if _VENV_CLI.exists() else [sys.executable, "-m", "tracklabel.cli"]
+
+
+def free_port() -> int:
+    """A port nothing listens on now (the kernel's pick among the ephemeral ones)."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def wait_ready(base: str, path: str = "/healthz", timeout: float = 10.0) -> None:
+    """Wait until ``base + path`` answers 200."""
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            with urllib.request.urlopen(f"{base}{path}", timeout=2) as r:
+                if r.status == 200:
+                    return
+        except OSError:
+            pass
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"the server at {base} did not become ready in {timeout:.0f} s")
+        time.sleep(0.05)
+
+
+@dataclass(frozen=True)
+class Server:
+    base: str
+    port: int
+    log: Path | None  # its stderr (every log line), when kept
+
+    def log_lines(self) -> list[str]:
+        return self.log.read_text().splitlines() if self.log is not None else []
+
+
+def _start(
+    env: Mapping[str, str], port: int, log: Path | None, args: tuple[str, ...]
+) -> subprocess.Popen[bytes]:
+    with open(log or os.devnull, "w") as err:
+        return subprocess.Popen(
+            [*CLI, "serve", "--port", str(port), *args],
+            env={**os.environ, **env},
+            stdout=subprocess.DEVNULL,
+            stderr=err,
+            start_new_session=True,  # its own process group: stopped with all it started
+        )
+
+
+def _wait(proc: subprocess.Popen[bytes], base: str, path: str, timeout: float) -> None:
+    try:
+        wait_ready(base, path, timeout)
+    except RuntimeError:
+        if proc.poll() is not None:
+            raise RuntimeError(f"the server at {base} exited with {proc.returncode}") from None
+        raise
+
+
+def _stop(proc: subprocess.Popen[bytes]) -> None:
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGTERM)
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=15)
+
+
+@contextmanager
+def running_servers(
+    n: int,
+    env: Mapping[str, str],
+    *,
+    log_dir: Path | None = None,
+    ready_path: str = "/healthz",
+    timeout: float = 30.0,
+    args: tuple[str, ...] = (),
+) -> Iterator[list[Server]]:
+    """``n`` `tracklabel serve` processes (``env`` added to this process's environment),
+    started together; typically on one database and one media directory."""
+    procs: list[subprocess.Popen[bytes]] = []
+    servers: list[Server] = []
+    try:
+        for i in range(n):
+            port = free_port()
+            log = None if log_dir is None else log_dir / f"server-{i}.log"
+            procs.append(_start(env, port, log, args))
+            servers.append(Server(f"http://127.0.0.1:{port}", port, log))
+        for proc, server in zip(procs, servers, strict=True):
+            _wait(proc, server.base, ready_path, timeout)
+        yield servers
+    finally:
+        for proc in procs:
+            _stop(proc)
+
+
+@contextmanager
+def running_server(
+    env: Mapping[str, str],
+    *,
+    log: Path | None = None,
+    ready_path: str = "/healthz",
+    timeout: float = 30.0,
+    args: tuple[str, ...] = (),
+) -> Iterator[Server]:
+    """One `tracklabel serve`; its stderr goes to ``log`` when given."""
+    port = free_port()
+    proc = _start(env, port, log, args)
+    try:
+        server = Server(f"http://127.0.0.1:{port}", port, log)
+        _wait(proc, server.base, ready_path, timeout)
+        yield server
+    finally:
+        _stop(proc)

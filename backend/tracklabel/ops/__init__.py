@@ -1,0 +1,1 @@
+"""Running Tracklabel in production: readiness checks and backups."""
