@@ -19,6 +19,7 @@ from tracklabel.api import (
     gold,
     health,
     phase1,
+    quality,
     queries,
     refine,
     tracks,
@@ -92,6 +93,7 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
         tracks.router,
         exports.router,
         gold.router,
+        quality.router,
     ):
         app.include_router(router)
     install_frontend(app, settings.frontend_dist)

@@ -83,6 +83,10 @@ class WorkerProgressOut(BaseModel):
     active_leases: int
     seconds_working: float
     median_seconds_per_answer: float | None
+    gold_frames: int
+    gold_within_2: float | None
+    gold_mean_error: float | None
+    gold_visibility_accuracy: float | None
 
 
 class ProgressOut(BaseModel):

@@ -29,6 +29,33 @@ def import_kubric_command(
     )
 
 
+def quality_command(ref: str, fmt: str, out: Path | None) -> None:
+    import json
+    import sys
+
+    from tracklabel.cli import domain_errors, err, fail, open_db
+    from tracklabel.gold import report
+    from tracklabel.gold.quality import quality_report
+    from tracklabel.gold.service import resolve_scope
+
+    if fmt not in ("md", "json", "html"):
+        raise fail(f"--format must be md, json or html, not {fmt!r}", 2)
+    with open_db() as (_settings, db), domain_errors(), db.session() as session:
+        kind, scope_id, name = resolve_scope(session, ref)
+        r = quality_report(session, kind, scope_id, name)
+    if fmt == "json":
+        text = json.dumps(report.report_to_json_dict(r), indent=2, allow_nan=False) + "\n"
+    elif fmt == "md":
+        text = report.render_markdown(r)
+    else:
+        text = report.render_html(r)
+    if out is None:
+        sys.stdout.write(text)
+    else:
+        out.write_text(text, encoding="utf-8")
+        err.print(f"wrote the {kind} {name!r} gold report to {out}", highlight=False)
+
+
 def register(app: typer.Typer) -> None:
     @app.command("import-kubric")
     def import_kubric_cli(
@@ -58,3 +85,19 @@ def register(app: typer.Typer) -> None:
         """Import gold videos with exact ground-truth tracks (FORMATS.md "Kubric point
         tracks"); their ground truth is stored apart and shown to admins only."""
         import_kubric_command(path, dataset, name, size, fps)
+
+    @app.command("quality")
+    def quality_cli(
+        ref: Annotated[
+            str,
+            typer.Argument(
+                metavar="CAMPAIGN|DATASET",
+                help="a campaign or gold dataset name (campaign:NAME / dataset:NAME if both)",
+            ),
+        ],
+        fmt: Annotated[str, typer.Option("--format", help="md, json or html")] = "md",
+        out: Annotated[Path | None, typer.Option("--out", help="write here, not stdout")] = None,
+    ) -> None:
+        """Annotator accuracy on gold (METRICS.md): per annotator, phase, video and overall,
+        phase 1 vs phase 2 beside the paper's figures; html adds the plots."""
+        quality_command(ref, fmt, out)

@@ -72,3 +72,28 @@ class GoldVideoInfo:
 
 def list_gold_videos(session: Session) -> list[GoldVideoInfo]:
     return [GoldVideoInfo(*row) for row in repository.imported_gold_videos(session)]
+
+
+def resolve_scope(session: Session, ref: str) -> tuple[str, int, str]:
+    """A campaign or a (gold) dataset by name; ``campaign:NAME`` / ``dataset:NAME`` when both
+    have the name."""
+    from tracklabel.errors import NotFound
+    from tracklabel.media import repository as media_repository
+    from tracklabel.phase1 import repository as phase1_repository
+
+    kind, sep, name = ref.partition(":")
+    if not sep or kind not in ("campaign", "dataset"):
+        kind, name = "", ref
+    name = name.strip()
+    campaign = phase1_repository.get_campaign_by_name(session, name) if kind != "dataset" else None
+    dataset = media_repository.get_dataset_by_name(session, name) if kind != "campaign" else None
+    if campaign is not None and dataset is not None:
+        raise InvalidInput(
+            f"both a campaign and a dataset are named {name!r}: say campaign:{name} or "
+            f"dataset:{name}"
+        )
+    if campaign is not None:
+        return "campaign", campaign.id, campaign.name
+    if dataset is not None:
+        return "dataset", dataset.id, dataset.name
+    raise NotFound(f"no campaign or dataset is named {name!r}")

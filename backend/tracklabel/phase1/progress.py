@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from sqlalchemy.orm import Session
 
 from tracklabel.db import utcnow
+from tracklabel.gold import quality as gold_quality
 from tracklabel.gold import repository as gold_repository
 from tracklabel.phase1 import repository
 from tracklabel.tasks.models import Campaign
@@ -40,6 +41,11 @@ class WorkerProgress:
     active_leases: int = 0
     seconds_working: float = 0.0
     median_seconds_per_answer: float | None = None
+    # Accuracy on this campaign's gold segments (gold.quality), None before any.
+    gold_frames: int = 0
+    gold_within_2: float | None = None
+    gold_mean_error: float | None = None
+    gold_visibility_accuracy: float | None = None
     _durations: list[float] = field(default_factory=list, repr=False)
 
 
@@ -89,6 +95,13 @@ def campaign_progress(session: Session, campaign: Campaign) -> CampaignProgress:
         worker.answers += 1
         if answer.duration_ms is not None:
             worker._durations.append(answer.duration_ms / 1000)
+    for user_id, acc in gold_quality.worker_scores(session, campaign.id).items():
+        scored = workers.get(user_id)
+        if scored is not None:
+            scored.gold_frames = acc.frames
+            scored.gold_within_2 = acc.within_share()[2]
+            scored.gold_mean_error = acc.mean_error()
+            scored.gold_visibility_accuracy = acc.visibility_accuracy()
     for wp in workers.values():
         wp.seconds_working = round(sum(wp._durations), 3)
         if wp._durations:

@@ -458,6 +458,83 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/quality/campaigns/{campaign_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Campaign Quality
+         * @description The campaign's gold report (the shape of `tracklabel quality --format json`).
+         */
+        get: operations["campaign_quality_api_quality_campaigns__campaign_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/quality/campaigns/{campaign_id}/plots/{plot}.svg": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Campaign Plot
+         * @description ``histogram`` or ``error_by_offset`` as SVG.
+         */
+        get: operations["campaign_plot_api_quality_campaigns__campaign_id__plots__plot__svg_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/quality/datasets/{dataset_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Dataset Quality
+         * @description The report over every campaign that used this dataset's gold videos.
+         */
+        get: operations["dataset_quality_api_quality_datasets__dataset_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/quality/datasets/{dataset_id}/plots/{plot}.svg": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Dataset Plot */
+        get: operations["dataset_plot_api_quality_datasets__dataset_id__plots__plot__svg_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/queries/{query_id}": {
         parameters: {
             query?: never;
@@ -1134,6 +1211,48 @@ export interface components {
             /** Is Active */
             is_active?: boolean | null;
         };
+        /** AccuracyOut */
+        AccuracyOut: {
+            /** Both Visible */
+            both_visible: number;
+            confusion: components["schemas"]["ConfusionOut"];
+            /** False Hidden Rate */
+            false_hidden_rate: number | null;
+            /** False Visible Rate */
+            false_visible_rate: number | null;
+            /** Frames */
+            frames: number;
+            /** Gt Visible */
+            gt_visible: number;
+            /** Mean Error */
+            mean_error: number | null;
+            /** Median Error */
+            median_error: number | null;
+            /** P90 Error */
+            p90_error: number | null;
+            /** Visibility Accuracy */
+            visibility_accuracy: number | null;
+            /** Within */
+            within: {
+                [key: string]: number | null;
+            };
+            /** Within Of Visible */
+            within_of_visible: {
+                [key: string]: number | null;
+            };
+        };
+        /** AnnotatorOut */
+        AnnotatorOut: {
+            accuracy: components["schemas"]["AccuracyOut"];
+            /** Name */
+            name: string;
+            /** Phase */
+            phase: number;
+            /** Units */
+            units: number;
+            /** User Id */
+            user_id: number;
+        };
         /** AnswerIn */
         AnswerIn: {
             /** Duration Ms */
@@ -1441,6 +1560,11 @@ export interface components {
             /** Moved Px */
             moved_px: (number | null)[];
         };
+        /** ConfusionOut */
+        ConfusionOut: {
+            gt_hidden: components["schemas"]["VisCounts"];
+            gt_visible: components["schemas"]["VisCounts"];
+        };
         /** DatasetIn */
         DatasetIn: {
             /** Name */
@@ -1604,6 +1728,18 @@ export interface components {
             /** Width */
             width: number;
         };
+        /** GoldVideoScoreOut */
+        GoldVideoScoreOut: {
+            accuracy: components["schemas"]["AccuracyOut"];
+            /** Name */
+            name: string;
+            /** Phase */
+            phase: number;
+            /** Tracks */
+            tracks: number;
+            /** Video Id */
+            video_id: number;
+        };
         /** HTTPValidationError */
         HTTPValidationError: {
             /** Detail */
@@ -1755,6 +1891,54 @@ export interface components {
             /** Name */
             name: string;
         };
+        /** OffsetRow */
+        OffsetRow: {
+            /** Frames */
+            frames: number;
+            /** Mean Error */
+            mean_error: number;
+            /** Offset */
+            offset: number;
+            /** Within 2 Of Visible */
+            within_2_of_visible: number;
+        };
+        /** PaperFigures */
+        PaperFigures: {
+            /** Mean Error */
+            mean_error: number;
+            /** Within 2 */
+            within_2: number;
+        };
+        /** PaperRow */
+        PaperRow: {
+            /** Mean Error */
+            mean_error: number | null;
+            /** Name */
+            name: string;
+            /** Paper Mean Error */
+            paper_mean_error: number;
+            /** Paper Within 2 */
+            paper_within_2: number;
+            /** Phase */
+            phase: number;
+            /** Within 2 */
+            within_2: number | null;
+        };
+        /** PhaseOut */
+        PhaseOut: {
+            accuracy: components["schemas"]["AccuracyOut"];
+            /** Error By Offset */
+            error_by_offset: components["schemas"]["OffsetRow"][];
+            /** Histogram */
+            histogram: number[];
+            /** Name */
+            name: string;
+            paper: components["schemas"]["PaperFigures"] | null;
+            /** Phase */
+            phase: number;
+            /** Tracks */
+            tracks: number;
+        };
         /** ProgressOut */
         ProgressOut: {
             /** Campaign Id */
@@ -1789,6 +1973,27 @@ export interface components {
             human: number;
             /** Unconfirmed */
             unconfirmed: number;
+        };
+        /** QualityOut */
+        QualityOut: {
+            /** Annotators */
+            annotators: components["schemas"]["AnnotatorOut"][];
+            /** Gold Tracks */
+            gold_tracks: number;
+            /** Histogram Edges */
+            histogram_edges: (number | null)[];
+            overall: components["schemas"]["AccuracyOut"];
+            /** Paper Table */
+            paper_table: components["schemas"]["PaperRow"][];
+            /** Phases */
+            phases: components["schemas"]["PhaseOut"][];
+            scope: components["schemas"]["ScopeOut"];
+            /** Tapvid Within 2 */
+            tapvid_within_2: number;
+            /** Thresholds */
+            thresholds: number[];
+            /** Videos */
+            videos: components["schemas"]["GoldVideoScoreOut"][];
         };
         /** QueryIn */
         QueryIn: {
@@ -2380,6 +2585,15 @@ export interface components {
             /** Viewed Frames */
             viewed_frames: number;
         };
+        /** ScopeOut */
+        ScopeOut: {
+            /** Id */
+            id: number;
+            /** Kind */
+            kind: string;
+            /** Name */
+            name: string;
+        };
         /** SessionOut */
         SessionOut: {
             /** Csrf Token */
@@ -2589,6 +2803,13 @@ export interface components {
             /** Width */
             width: number;
         };
+        /** VisCounts */
+        VisCounts: {
+            /** Hidden */
+            hidden: number;
+            /** Visible */
+            visible: number;
+        };
         /** WorkerIn */
         WorkerIn: {
             /** Display Name */
@@ -2618,6 +2839,14 @@ export interface components {
             display_name: string;
             /** External Id */
             external_id: string | null;
+            /** Gold Frames */
+            gold_frames: number;
+            /** Gold Mean Error */
+            gold_mean_error: number | null;
+            /** Gold Visibility Accuracy */
+            gold_visibility_accuracy: number | null;
+            /** Gold Within 2 */
+            gold_within_2: number | null;
             /** Median Seconds Per Answer */
             median_seconds_per_answer: number | null;
             /** Platform */
@@ -3486,6 +3715,132 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["EnterOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    campaign_quality_api_quality_campaigns__campaign_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                campaign_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["QualityOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    campaign_plot_api_quality_campaigns__campaign_id__plots__plot__svg_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                campaign_id: number;
+                plot: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "image/svg+xml": unknown;
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    dataset_quality_api_quality_datasets__dataset_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                dataset_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["QualityOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    dataset_plot_api_quality_datasets__dataset_id__plots__plot__svg_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                dataset_id: number;
+                plot: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "image/svg+xml": unknown;
                 };
             };
             /** @description Validation Error */
