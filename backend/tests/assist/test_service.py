@@ -148,6 +148,18 @@ def test_a_span_too_long_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPa
         service.assist_span(store, video, keys, (0, 10), Mode.linear)
 
 
+def test_a_flow_span_of_too_many_pixels_is_refused(tmp_path: Path) -> None:
+    # What a request holds in memory is bounded, whatever the frame size.
+    video = Video(width=3840, height=2160, num_frames=FRAMES, storage_key="none")
+    keys = [Keyframe(0, 5, 5, True), Keyframe(40, 5, 5, True)]
+    store = MediaStore(tmp_path)  # holds no frame: a refusal must come before any read
+    with pytest.raises(InvalidInput, match=r"41 frames at 3840×2160 is more .*at most 37 frames"):
+        service.assist_span(store, video, keys, (0, 40), Mode.flow)
+    # Linear reads no frame, so no such limit.
+    out = service.assist_span(store, video, keys, (0, 40), Mode.linear)
+    assert (out.status[1:-1] == Status.proposed).all()
+
+
 def test_a_missing_frame_is_a_clear_error(
     stored: tuple[Video, SynthVideo], store: MediaStore
 ) -> None:

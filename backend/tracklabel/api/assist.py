@@ -29,7 +29,8 @@ class AssistIn(BaseModel):
     """The track's keyframes (the frames a person placed, with their visibility) and the span
     to fill, from one keyframe to a later one; keyframes inside it split it."""
 
-    keyframes: list[KeyframeIn] = Field(min_length=2, max_length=service.MAX_SPAN_FRAMES)
+    # The whole track's keyframes may come: only those of the span are used.
+    keyframes: list[KeyframeIn] = Field(min_length=2, max_length=100_000)
     start: int = Field(ge=0)
     end: int = Field(ge=0)
     mode: Mode = Mode.flow

@@ -33,6 +33,9 @@ from tracklabel.refine import repository as refine_repository
 log = logging.getLogger(__name__)
 
 MAX_SPAN_FRAMES = 500
+# A flow request holds its span's decoded frames (one byte a pixel) until it answers: 150
+# frames at 1080p, 37 at 4K.
+MAX_SPAN_PIXELS = 150 * 1920 * 1080
 MIN_MARGIN = 256
 
 
@@ -155,6 +158,14 @@ def assist_span(
     began = time.perf_counter()
     start, end = span
     keys = span_keyframes(check_keyframes(keyframes, video), start, end)
+    frames = (end - start + 1) * video.width * video.height
+    if mode is Mode.flow and frames > MAX_SPAN_PIXELS:
+        most = max(2, MAX_SPAN_PIXELS // (video.width * video.height))
+        raise InvalidInput(
+            f"a flow span of {end - start + 1} frames at {video.width}×{video.height} is more "
+            f"than assist reads at once (at most {most} frames at this size): add a keyframe "
+            "in between"
+        )
 
     def read(first: int, last: int, window: Window) -> list[Gray]:
         return read_frames(store, video, first, last, window)
