@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import datetime as dt
+from typing import Annotated, Literal
 
-from fastapi import APIRouter, Request, status
+from fastapi import APIRouter, Path, Query, Request, status
 from fastapi.responses import Response
 from pydantic import BaseModel, Field
 
@@ -33,7 +34,7 @@ class CampaignIn(BaseModel):
 
 
 class CampaignPatch(BaseModel):
-    status: str
+    status: Literal["active", "paused", "closed"]
 
 
 class CampaignOut(BaseModel):
@@ -171,6 +172,21 @@ def update_campaign(
 ) -> CampaignOut:
     c = campaigns.set_status(session, campaigns.get_campaign(session, campaign_id), body.status)
     return CampaignOut.model_validate(_out(request, settings.secret_key, session, c))
+
+
+@router.delete("/{campaign_id}", status_code=status.HTTP_204_NO_CONTENT)
+def delete_campaign(
+    campaign_id: Annotated[int, Path(ge=1, le=2**31 - 1)],
+    _admin: AdminUser,
+    session: SessionDep,
+    store: StoreDep,
+    force: Annotated[bool, Query(description="delete even while workers hold leases")] = False,
+) -> None:
+    """Delete the campaign with its segments, assignments and answers (the tracks' revisions
+    stay). Refused (409 ``active_leases``) while workers hold a segment, unless forced."""
+    campaigns.delete_campaign(
+        session, store, campaigns.get_campaign(session, campaign_id), force=force
+    )
 
 
 @router.get("/{campaign_id}/progress")

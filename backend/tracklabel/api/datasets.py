@@ -1,13 +1,15 @@
 from __future__ import annotations
 
-from fastapi import APIRouter, Request, status
+from typing import Annotated
+
+from fastapi import APIRouter, Path, Query, Request, status
 from starlette.concurrency import run_in_threadpool
 
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
 from tracklabel.api.routing import TransactionalRoute
-from tracklabel.api.schemas import DatasetIn, DatasetOut, IngestOut, VideoOut
+from tracklabel.api.schemas import DatasetIn, DatasetOut, IngestOut, RenameIn, VideoOut
 from tracklabel.api.uploads import multipart_body, receive_upload
-from tracklabel.media import repository, service
+from tracklabel.media import removal, repository, service
 
 router = APIRouter(prefix="/api/datasets", tags=["datasets"], route_class=TransactionalRoute)
 
@@ -31,6 +33,34 @@ def get_dataset(dataset_id: int, _user: StaffUser, session: SessionDep) -> Datas
     d = service.get_dataset(session, dataset_id)
     n = repository.count_videos(session, d.id)
     return DatasetOut(id=d.id, name=d.name, created_at=d.created_at, video_count=n)
+
+
+DatasetId = Annotated[int, Path(ge=1, le=2**31 - 1)]
+Force = Annotated[
+    bool, Query(description="delete even while people hold leases on its tracks (ends their work)")
+]
+
+
+@router.patch("/{dataset_id}")
+def rename_dataset(
+    dataset_id: DatasetId, body: RenameIn, _admin: AdminUser, session: SessionDep
+) -> DatasetOut:
+    d = removal.rename_dataset(session, service.get_dataset(session, dataset_id), body.name)
+    n = repository.count_videos(session, d.id)
+    return DatasetOut(id=d.id, name=d.name, created_at=d.created_at, video_count=n)
+
+
+@router.delete("/{dataset_id}", status_code=status.HTTP_204_NO_CONTENT)
+def delete_dataset(
+    dataset_id: DatasetId,
+    _admin: AdminUser,
+    session: SessionDep,
+    store: StoreDep,
+    force: Force = False,
+) -> None:
+    """Delete the dataset, its videos and everything labelled on them, frames included.
+    Refused (409 ``active_leases``) while anyone is working on one of its tracks, unless forced."""
+    removal.delete_dataset(session, store, service.get_dataset(session, dataset_id), force=force)
 
 
 @router.get("/{dataset_id}/videos")

@@ -51,6 +51,10 @@ class DatasetIn(BaseModel):
     name: str = Field(min_length=1, max_length=128)
 
 
+class RenameIn(BaseModel):
+    name: str = Field(min_length=1, max_length=128)
+
+
 class DatasetOut(BaseModel):
     id: int
     name: str

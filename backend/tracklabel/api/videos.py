@@ -1,16 +1,25 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
-from fastapi import APIRouter, Request, Response
+from fastapi import APIRouter, Query, Request, Response, status
+from fastapi import Path as PathParam
 from fastapi.responses import FileResponse
 from sqlalchemy.orm import Session
 
-from tracklabel.api.deps import CurrentUser, SessionDep, StaffUser, StoreDep, in_one_thread
+from tracklabel.api.deps import (
+    AdminUser,
+    CurrentUser,
+    SessionDep,
+    StaffUser,
+    StoreDep,
+    in_one_thread,
+)
 from tracklabel.api.routing import TransactionalRoute
-from tracklabel.api.schemas import VideoOut
+from tracklabel.api.schemas import RenameIn, VideoOut
 from tracklabel.auth.models import User
-from tracklabel.media import service
+from tracklabel.media import removal, service
 
 router = APIRouter(prefix="/api/videos", tags=["videos"], route_class=TransactionalRoute)
 
@@ -31,6 +40,32 @@ def get_video(video_id: int, _user: StaffUser, session: SessionDep) -> VideoOut:
     """Staff only: a crowd worker's assignment carries what its page needs, and a video's
     name, dataset and source would tell a worker which videos are gold."""
     return VideoOut.model_validate(service.get_video(session, video_id))
+
+
+VideoId = Annotated[int, PathParam(ge=1, le=2**31 - 1)]
+
+
+@router.patch("/{video_id}")
+def rename_video(
+    video_id: VideoId, body: RenameIn, _admin: AdminUser, session: SessionDep
+) -> VideoOut:
+    video = removal.rename_video(session, service.get_video(session, video_id), body.name)
+    return VideoOut.model_validate(video)
+
+
+@router.delete("/{video_id}", status_code=status.HTTP_204_NO_CONTENT)
+def delete_video(
+    video_id: VideoId,
+    _admin: AdminUser,
+    session: SessionDep,
+    store: StoreDep,
+    force: Annotated[
+        bool, Query(description="delete even while people hold leases on its tracks")
+    ] = False,
+) -> None:
+    """Delete the video and everything labelled on it, frames included. Refused (409
+    ``active_leases``) while anyone is working on one of its tracks, unless forced."""
+    removal.delete_video(session, store, service.get_video(session, video_id), force=force)
 
 
 @router.get(

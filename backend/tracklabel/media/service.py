@@ -61,7 +61,7 @@ class IngestResult:
     warnings: list[str]
 
 
-def _check_name(name: str, what: str) -> str:
+def check_name(name: str, what: str) -> str:
     name = name.strip()
     if not NAME_RE.match(name):
         raise InvalidInput(f"{what} {name!r} is not a valid name (1–128 characters, no slashes)")
@@ -70,7 +70,7 @@ def _check_name(name: str, what: str) -> str:
 
 def check_new_dataset_name(session: Session, name: str) -> str:
     """The name, stripped, if a new dataset may take it (importers check before decoding)."""
-    name = _check_name(name, "dataset")
+    name = check_name(name, "dataset")
     if repository.get_dataset_by_name(session, name) is not None:
         raise Conflict(f"a dataset named {name!r} already exists")
     return name
@@ -138,7 +138,7 @@ def ingest(
     progress: Progress | None = None,
 ) -> IngestResult:
     """Decode ``source`` into frames and add its video row; on any failure nothing remains."""
-    video_name = _check_name(name or default_video_name(source_name or source.name), "video")
+    video_name = check_name(name or default_video_name(source_name or source.name), "video")
     _check_video_name_free(session, dataset, video_name)
     frames = store_frames(
         session,
@@ -213,7 +213,7 @@ def store_frames(
         )
     if fps is not None and not (0 < fps <= 1000):
         raise InvalidInput("fps must be between 0 and 1000")
-    video_name = _check_name(name or default_video_name(source_name), "video")
+    video_name = check_name(name or default_video_name(source_name), "video")
 
     key, staging = store.new_staging_dir()
     try:

@@ -7,18 +7,23 @@ import secrets
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+from sqlalchemy import delete
 from sqlalchemy.orm import Session
 
 from tracklabel.auth import service as auth_service
 from tracklabel.auth import tokens
 from tracklabel.auth.models import User
+from tracklabel.db import utcnow
 from tracklabel.errors import Conflict, InvalidInput, NotFound
 from tracklabel.gold import assign
 from tracklabel.gold import campaigns as gold_campaigns
+from tracklabel.gold import repository as gold_repository
+from tracklabel.media import removal
 from tracklabel.media.models import Video
 from tracklabel.media.storage import MediaStore
 from tracklabel.phase1 import repository
 from tracklabel.phase1.order import phase1_frame_order, segments
+from tracklabel.tasks import repository as tasks_repository
 from tracklabel.tasks.models import Campaign, CampaignVideo, Task
 
 log = logging.getLogger(__name__)
@@ -157,12 +162,35 @@ def get_campaign(session: Session, campaign_id: int) -> Campaign:
     return campaign
 
 
+STATUSES = ("active", "paused", "closed")
+
+
 def set_status(session: Session, campaign: Campaign, status: str) -> Campaign:
-    if status not in ("active", "paused"):
-        raise InvalidInput("status must be active or paused")
+    """Active hands out work; paused and closed hand out none (closed: for good, says the link).
+    Workers holding a segment may finish it in either case: nothing they typed is lost."""
+    if status not in STATUSES:
+        raise InvalidInput("status must be active, paused or closed")
     campaign.status = status
     session.flush()
+    log.info("phase1.campaign.status campaign_id=%s status=%s", campaign.id, status)
     return campaign
+
+
+def delete_campaign(
+    session: Session, store: MediaStore, campaign: Campaign, *, force: bool
+) -> None:
+    """Delete the campaign with its segments, assignments and answers, and its own copies of
+    gold videos (frames too, once committed). The tracks' revisions stay: they are the tracks'
+    history, not the campaign's. Refused while workers hold a live lease, unless ``force``."""
+    if not force:
+        work = tasks_repository.active_leases(session, utcnow(), campaign_id=campaign.id)
+        removal.refuse_while_active(work, f"campaign {campaign.name!r}")
+    copies = [g.video_id for g in gold_repository.campaign_copies(session, campaign.id)]
+    videos = [v for v in (session.get(Video, vid) for vid in copies) if v is not None]
+    removal.delete_videos(session, store, videos, force=True, what="gold copies")
+    session.execute(delete(Campaign).where(Campaign.id == campaign.id))
+    session.flush()
+    log.info("phase1.campaign.deleted campaign_id=%s force=%s", campaign.id, force)
 
 
 def campaign_token(secret: str, campaign: Campaign) -> str:

@@ -71,6 +71,10 @@ def _claim(session: Session, campaign_id: int, user_id: int) -> int | None:
             _extend(lease, campaign.lease_seconds, now)
             lease.released_at = None
             return lease.id
+    if campaign.status == "closed":
+        raise Conflict(
+            "this campaign has ended: there is no more work in it. Thank you!", code="closed"
+        )
     if campaign.status != "active":
         raise Conflict("this campaign is paused; please come back later", code="paused")
     # Under contention a batch of candidates can fill up while we wait for their locks:

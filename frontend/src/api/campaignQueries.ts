@@ -58,3 +58,14 @@ export function useCreateCampaignWorker(id: Id) {
     onSuccess: () => qc.invalidateQueries({ queryKey: campaignKeys.progress(id) }),
   });
 }
+
+export function useDeleteCampaign(id: Id) {
+  const qc = useQueryClient();
+  return useMutation({
+    mutationFn: (force: boolean) => campaignsApi.remove(id, force),
+    onSuccess: () => {
+      qc.removeQueries({ queryKey: campaignKeys.one(id) });
+      return qc.invalidateQueries({ queryKey: campaignKeys.all, exact: true });
+    },
+  });
+}

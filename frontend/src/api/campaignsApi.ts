@@ -2,7 +2,7 @@ import { request } from "./client";
 
 /** Wire types and calls of the admin campaign endpoints (backend api/campaigns.py). */
 
-export type CampaignStatus = "active" | "paused";
+export type CampaignStatus = "active" | "paused" | "closed";
 
 export interface Campaign {
   id: number;
@@ -13,7 +13,7 @@ export interface Campaign {
   gold_share: number;
   completion_code: string;
   redirect_url: string | null;
-  /** "active" or "paused". */
+  /** "active", "paused" or "closed". */
   status: string;
   created_at: string;
   /** The campaign link to give to a crowd platform: http://host/c/<token>. */
@@ -84,6 +84,9 @@ export const campaignsApi = {
   create: (body: CampaignCreate) => request<CampaignCreated>("/api/campaigns", { method: "POST", body }),
   setStatus: (id: number | string, status: CampaignStatus) =>
     request<Campaign>(`/api/campaigns/${enc(id)}`, { method: "PATCH", body: { status } }),
+  /** Refused (409 active_leases) while workers hold a segment, unless `force`. */
+  remove: (id: number | string, force = false) =>
+    request<undefined>(`/api/campaigns/${enc(id)}${force ? "?force=true" : ""}`, { method: "DELETE" }),
   progress: (id: number | string) => request<CampaignProgress>(`/api/campaigns/${enc(id)}/progress`),
   createWorker: (id: number | string, displayName: string) =>
     request<CampaignWorker>(`/api/campaigns/${enc(id)}/workers`, {

@@ -1,4 +1,4 @@
-import { useMutation, useQuery } from "@tanstack/react-query";
+import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import {
   datasetsApi,
   type ExportDownload,
@@ -8,6 +8,8 @@ import {
   type Unconfirmed,
 } from "./datasetsApi";
 import { saveBlob } from "./download";
+import { queryKeys } from "./queries";
+import type { Dataset, Video } from "./types";
 
 /** Query keys and hooks of the dataset page and the statistics page (see queries.ts). */
 
@@ -62,6 +64,56 @@ export function useExportDownload(
       });
       save(blob, saved.filename);
       return saved;
+    },
+  });
+}
+
+// ---- managing datasets and videos ------------------------------------------------------
+
+export function useRenameDataset(datasetId: Id) {
+  const qc = useQueryClient();
+  return useMutation({
+    mutationFn: (name: string) => datasetsApi.rename(datasetId, name),
+    onSuccess: (d: Dataset) => {
+      qc.setQueryData(datasetKeys.dataset(datasetId), d);
+      return qc.invalidateQueries({ queryKey: queryKeys.datasets, exact: true });
+    },
+  });
+}
+
+export function useDeleteDataset(datasetId: Id) {
+  const qc = useQueryClient();
+  return useMutation({
+    mutationFn: (force: boolean) => datasetsApi.remove(datasetId, force),
+    onSuccess: () => {
+      qc.removeQueries({ queryKey: ["datasets", String(datasetId)] });
+      return qc.invalidateQueries({ queryKey: queryKeys.datasets, exact: true });
+    },
+  });
+}
+
+export function useRenameVideo(video: Pick<Video, "id" | "dataset_id">) {
+  const qc = useQueryClient();
+  return useMutation({
+    mutationFn: (name: string) => datasetsApi.renameVideo(video.id, name),
+    onSuccess: (v: Video) => {
+      qc.setQueryData(queryKeys.video(video.id), v);
+      return qc.invalidateQueries({ queryKey: queryKeys.datasetVideos(video.dataset_id) });
+    },
+  });
+}
+
+export function useDeleteVideo(video: Pick<Video, "id" | "dataset_id">) {
+  const qc = useQueryClient();
+  return useMutation({
+    mutationFn: (force: boolean) => datasetsApi.removeVideo(video.id, force),
+    onSuccess: () => {
+      qc.removeQueries({ queryKey: queryKeys.video(video.id) });
+      return Promise.all([
+        qc.invalidateQueries({ queryKey: queryKeys.datasetVideos(video.dataset_id) }),
+        qc.invalidateQueries({ queryKey: queryKeys.datasets, exact: true }),
+        qc.invalidateQueries({ queryKey: ["campaigns"] }),
+      ]);
     },
   });
 }

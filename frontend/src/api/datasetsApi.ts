@@ -1,6 +1,6 @@
 import { request } from "./client";
 import { downloadFile, intHeader, type DownloadProgress } from "./download";
-import type { Dataset } from "./types";
+import type { Dataset, Video } from "./types";
 
 /**
  * Dataset page, export downloads and dataset statistics. The wire types mirror
@@ -119,8 +119,19 @@ export function exportUrl(
   return `/api/datasets/${enc(datasetId)}/export?${q.toString()}`;
 }
 
+const forceQuery = (force: boolean) => (force ? "?force=true" : "");
+
 export const datasetsApi = {
   get: (datasetId: Id) => request<Dataset>(`/api/datasets/${enc(datasetId)}`),
+  rename: (datasetId: Id, name: string) =>
+    request<Dataset>(`/api/datasets/${enc(datasetId)}`, { method: "PATCH", body: { name } }),
+  /** Refused (409 active_leases) while people work on its tracks, unless `force`. */
+  remove: (datasetId: Id, force = false) =>
+    request<undefined>(`/api/datasets/${enc(datasetId)}${forceQuery(force)}`, { method: "DELETE" }),
+  renameVideo: (videoId: Id, name: string) =>
+    request<Video>(`/api/videos/${enc(videoId)}`, { method: "PATCH", body: { name } }),
+  removeVideo: (videoId: Id, force = false) =>
+    request<undefined>(`/api/videos/${enc(videoId)}${forceQuery(force)}`, { method: "DELETE" }),
   stats: (datasetId: Id, revision: RevisionPolicy, signal?: AbortSignal, unconfirmed: Unconfirmed = "keep") => {
     const q = new URLSearchParams({ revision });
     if (unconfirmed !== "keep") q.set("unconfirmed", unconfirmed);

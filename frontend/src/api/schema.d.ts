@@ -101,7 +101,12 @@ export interface paths {
         get: operations["get_campaign_api_campaigns__campaign_id__get"];
         put?: never;
         post?: never;
-        delete?: never;
+        /**
+         * Delete Campaign
+         * @description Delete the campaign with its segments, assignments and answers (the tracks' revisions
+         *     stay). Refused (409 ``active_leases``) while workers hold a segment, unless forced.
+         */
+        delete: operations["delete_campaign_api_campaigns__campaign_id__delete"];
         options?: never;
         head?: never;
         /** Update Campaign */
@@ -214,10 +219,16 @@ export interface paths {
         get: operations["get_dataset_api_datasets__dataset_id__get"];
         put?: never;
         post?: never;
-        delete?: never;
+        /**
+         * Delete Dataset
+         * @description Delete the dataset, its videos and everything labelled on them, frames included.
+         *     Refused (409 ``active_leases``) while anyone is working on one of its tracks, unless forced.
+         */
+        delete: operations["delete_dataset_api_datasets__dataset_id__delete"];
         options?: never;
         head?: never;
-        patch?: never;
+        /** Rename Dataset */
+        patch: operations["rename_dataset_api_datasets__dataset_id__patch"];
         trace?: never;
     };
     "/api/datasets/{dataset_id}/export": {
@@ -894,10 +905,16 @@ export interface paths {
         get: operations["get_video_api_videos__video_id__get"];
         put?: never;
         post?: never;
-        delete?: never;
+        /**
+         * Delete Video
+         * @description Delete the video and everything labelled on it, frames included. Refused (409
+         *     ``active_leases``) while anyone is working on one of its tracks, unless forced.
+         */
+        delete: operations["delete_video_api_videos__video_id__delete"];
         options?: never;
         head?: never;
-        patch?: never;
+        /** Rename Video */
+        patch: operations["rename_video_api_videos__video_id__patch"];
         trace?: never;
     };
     "/api/videos/{video_id}/challenging": {
@@ -1513,8 +1530,11 @@ export interface components {
         };
         /** CampaignPatch */
         CampaignPatch: {
-            /** Status */
-            status: string;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "active" | "paused" | "closed";
         };
         /** CampaignRef */
         CampaignRef: {
@@ -2328,6 +2348,11 @@ export interface components {
             /** User Id */
             user_id: number;
         };
+        /** RenameIn */
+        RenameIn: {
+            /** Name */
+            name: string;
+        };
         /** ReviewEventOut */
         ReviewEventOut: {
             /** Action */
@@ -3055,6 +3080,38 @@ export interface operations {
             };
         };
     };
+    delete_campaign_api_campaigns__campaign_id__delete: {
+        parameters: {
+            query?: {
+                /** @description delete even while workers hold leases */
+                force?: boolean;
+            };
+            header?: never;
+            path: {
+                campaign_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     update_campaign_api_campaigns__campaign_id__patch: {
         parameters: {
             query?: never;
@@ -3283,6 +3340,73 @@ export interface operations {
             cookie?: never;
         };
         requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DatasetOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    delete_dataset_api_datasets__dataset_id__delete: {
+        parameters: {
+            query?: {
+                /** @description delete even while people hold leases on its tracks (ends their work) */
+                force?: boolean;
+            };
+            header?: never;
+            path: {
+                dataset_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    rename_dataset_api_datasets__dataset_id__patch: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                dataset_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RenameIn"];
+            };
+        };
         responses: {
             /** @description Successful Response */
             200: {
@@ -4583,6 +4707,73 @@ export interface operations {
             cookie?: never;
         };
         requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["VideoOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    delete_video_api_videos__video_id__delete: {
+        parameters: {
+            query?: {
+                /** @description delete even while people hold leases on its tracks */
+                force?: boolean;
+            };
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    rename_video_api_videos__video_id__patch: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RenameIn"];
+            };
+        };
         responses: {
             /** @description Successful Response */
             200: {

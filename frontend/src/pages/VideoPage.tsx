@@ -1,11 +1,13 @@
 import { useCallback, useState } from "react";
-import { Link, useParams, useSearchParams } from "react-router";
+import { Link, useNavigate, useParams, useSearchParams } from "react-router";
+import { useDeleteVideo, useRenameVideo } from "../api/datasetQueries";
 import { useVideo } from "../api/queries";
 import type { Video } from "../api/types";
 import { clampFrameIndex } from "../canvas/geometry";
 import { ErrorNotice } from "../components/ErrorNotice";
 import { FrameCanvas } from "../components/FrameCanvas";
 import { HelpOverlay } from "../components/HelpOverlay";
+import { DeleteControl, RenameControl } from "../components/ManageControls";
 import { Spinner } from "../components/Spinner";
 import { frameCounter, videoSummary } from "../format";
 import { useCurrentSession } from "../hooks/useCurrentSession";
@@ -70,9 +72,12 @@ function VideoViewer({ video }: { video: Video }) {
           <h1>{video.name}</h1>
           <p className="muted small">{videoSummary(video)}</p>
         </div>
-        <button type="button" className="button button-quiet" onClick={() => setHelp(true)} title="Keyboard shortcuts (?)">
-          Shortcuts <kbd>?</kbd>
-        </button>
+        <div className="page-actions">
+          {tools.enabled && <ManageVideo video={video} />}
+          <button type="button" className="button button-quiet" onClick={() => setHelp(true)} title="Keyboard shortcuts (?)">
+            Shortcuts <kbd>?</kbd>
+          </button>
+        </div>
       </div>
 
       <div className={tools.enabled ? "video-workspace" : "video-main"}>
@@ -112,5 +117,32 @@ function VideoViewer({ video }: { video: Video }) {
         <HelpOverlay onClose={() => setHelp(false)} namespaces={tools.enabled ? ["video", "queries", "app"] : ["video", "app"]} />
       )}
     </div>
+  );
+}
+
+function ManageVideo({ video }: { video: Video }) {
+  const rename = useRenameVideo(video);
+  const remove = useDeleteVideo(video);
+  const navigate = useNavigate();
+  return (
+    <>
+      <RenameControl
+        what="video"
+        name={video.name}
+        pending={rename.isPending}
+        error={rename.error}
+        onReset={rename.reset}
+        onRename={(name, done) => rename.mutate(name, { onSuccess: done })}
+      />
+      <DeleteControl
+        what="video"
+        consequence={`“${video.name}” with its ${String(video.num_frames)} frames, queries and labels`}
+        pending={remove.isPending}
+        error={remove.error}
+        onDelete={(force) =>
+          remove.mutate(force, { onSuccess: () => void navigate(`/datasets/${String(video.dataset_id)}`, { replace: true }) })
+        }
+      />
+    </>
   );
 }

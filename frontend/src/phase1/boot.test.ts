@@ -86,6 +86,8 @@ describe("bootWork", () => {
     expect(await bootWork(3, null, deps({ next: () => Promise.resolve(undefined) }).d)).toMatchObject({ kind: "none" });
     const paused = deps({ next: () => Promise.reject(new ApiError(409, "paused", "this campaign is paused")) });
     expect(await bootWork(3, null, paused.d)).toMatchObject({ kind: "paused", message: "this campaign is paused" });
+    const closed = deps({ next: () => Promise.reject(new ApiError(409, "closed", "this campaign has ended")) });
+    expect(await bootWork(3, null, closed.d)).toMatchObject({ kind: "closed", message: "this campaign has ended" });
     const gone = deps({ me: () => Promise.reject(new ApiError(401, "unauthorized", "log in")) });
     expect(await bootWork(3, null, gone.d)).toEqual({ kind: "signed-out" });
   });

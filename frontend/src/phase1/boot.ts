@@ -17,6 +17,7 @@ export type BootState =
   | { kind: "done"; code: string; redirectUrl: string | null; user: LastAssignment["user"]; platformPosted: boolean }
   | { kind: "none"; user: LastAssignment["user"] }
   | { kind: "paused"; message: string; user: LastAssignment["user"] }
+  | { kind: "closed"; message: string; user: LastAssignment["user"] }
   | { kind: "signed-out" }
   | { kind: "offline" }
   | { kind: "error"; error: unknown };
@@ -82,7 +83,9 @@ export async function bootWork(
   } catch (err) {
     if (err instanceof NetworkError) return offline();
     if (err instanceof ApiError && err.status === 401) return { kind: "signed-out" };
-    if (err instanceof ApiError && err.status === 409) return { kind: "paused", message: err.detail, user };
+    if (err instanceof ApiError && err.status === 409) {
+      return { kind: err.code === "closed" ? "closed" : "paused", message: err.detail, user };
+    }
     return { kind: "error", error: err };
   }
 }

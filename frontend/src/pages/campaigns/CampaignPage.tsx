@@ -1,13 +1,16 @@
 import { useState, type SubmitEvent } from "react";
-import { Link, useLocation, useParams } from "react-router";
+import { Link, useLocation, useNavigate, useParams } from "react-router";
 import {
   useCampaign,
   useCampaignProgress,
   useCreateCampaignWorker,
+  useDeleteCampaign,
   useSetCampaignStatus,
 } from "../../api/campaignQueries";
 import { campaignUrls, type Campaign, type CampaignProgress } from "../../api/campaignsApi";
+import { ConfirmButton } from "../../components/ConfirmButton";
 import { ErrorNotice } from "../../components/ErrorNotice";
+import { DeleteControl } from "../../components/ManageControls";
 import { Spinner } from "../../components/Spinner";
 import { formatDate } from "../../format";
 import { formatDuration, segmentLabel } from "./campaignFormat";
@@ -29,8 +32,11 @@ export function CampaignPage() {
 function CampaignView({ campaign: c }: { campaign: Campaign }) {
   const progress = useCampaignProgress(c.id);
   const setStatus = useSetCampaignStatus(c.id);
+  const remove = useDeleteCampaign(c.id);
+  const navigate = useNavigate();
   const created = (useLocation().state as CreatedState | null)?.created;
   const paused = c.status === "paused";
+  const closed = c.status === "closed";
   return (
     <div className="campaign-page">
       <nav className="breadcrumb" aria-label="Breadcrumb">
@@ -51,14 +57,37 @@ function CampaignView({ campaign: c }: { campaign: Campaign }) {
           <a className="button" href={campaignUrls.workersCsv(c.id)} download>
             Download payment sheet (CSV)
           </a>
-          <button
-            type="button"
-            className={`button${paused ? " button-primary" : ""}`}
-            disabled={setStatus.isPending}
-            onClick={() => setStatus.mutate(paused ? "active" : "paused")}
-          >
-            {paused ? "Resume campaign" : "Pause campaign"}
-          </button>
+          {!closed && (
+            <button
+              type="button"
+              className={`button${paused ? " button-primary" : ""}`}
+              disabled={setStatus.isPending}
+              onClick={() => setStatus.mutate(paused ? "active" : "paused")}
+            >
+              {paused ? "Resume campaign" : "Pause campaign"}
+            </button>
+          )}
+          {closed ? (
+            <button type="button" className="button" disabled={setStatus.isPending} onClick={() => setStatus.mutate("active")}>
+              Reopen campaign
+            </button>
+          ) : (
+            <ConfirmButton
+              label="Close campaign"
+              question="No new work for anyone; workers holding a segment may finish it."
+              confirmLabel="Close"
+              danger={false}
+              disabled={setStatus.isPending}
+              onConfirm={() => setStatus.mutate("closed")}
+            />
+          )}
+          <DeleteControl
+            what="campaign"
+            consequence={`“${c.name}” with its segments, assignments and answers (the tracks' revisions stay)`}
+            pending={remove.isPending}
+            error={remove.error}
+            onDelete={(force) => remove.mutate(force, { onSuccess: () => void navigate("/campaigns", { replace: true }) })}
+          />
         </div>
       </div>
       {setStatus.isError && <ErrorNotice error={setStatus.error} />}

@@ -4,7 +4,8 @@ import { copyText } from "../../copyText";
 /** Small pieces shared by the campaign pages. */
 
 export function StatusBadge({ status }: { status: string }) {
-  return <span className={`c-status c-status-${status}`}>{status === "active" ? "Active" : status === "paused" ? "Paused" : status}</span>;
+  const label: Record<string, string> = { active: "Active", paused: "Paused", closed: "Closed" };
+  return <span className={`c-status c-status-${status}`}>{label[status] ?? status}</span>;
 }
 
 /** A read-only link with a Copy button. */

@@ -1,9 +1,10 @@
 import { useEffect } from "react";
-import { Link, useLocation, useParams } from "react-router";
-import { useDataset } from "../../api/datasetQueries";
+import { Link, useLocation, useNavigate, useParams } from "react-router";
+import { useDataset, useDeleteDataset, useRenameDataset } from "../../api/datasetQueries";
 import { useDatasetVideos } from "../../api/queries";
 import type { Dataset } from "../../api/types";
 import { ErrorNotice } from "../../components/ErrorNotice";
+import { DeleteControl, RenameControl } from "../../components/ManageControls";
 import { Spinner } from "../../components/Spinner";
 import { formatDate } from "../../format";
 import { VideoList } from "../admin/VideoList";
@@ -61,6 +62,7 @@ function DatasetView({ dataset }: { dataset: Dataset }) {
           <Link className="button" to={`/datasets/${String(dataset.id)}/stats`}>
             Statistics
           </Link>
+          <ManageDataset dataset={dataset} videos={count} />
         </div>
       </div>
       <div className="dataset-layout">
@@ -71,5 +73,30 @@ function DatasetView({ dataset }: { dataset: Dataset }) {
         <ExportPanel dataset={dataset} />
       </div>
     </div>
+  );
+}
+
+function ManageDataset({ dataset, videos }: { dataset: Dataset; videos: number }) {
+  const rename = useRenameDataset(dataset.id);
+  const remove = useDeleteDataset(dataset.id);
+  const navigate = useNavigate();
+  return (
+    <>
+      <RenameControl
+        what="dataset"
+        name={dataset.name}
+        pending={rename.isPending}
+        error={rename.error}
+        onReset={rename.reset}
+        onRename={(name, done) => rename.mutate(name, { onSuccess: done })}
+      />
+      <DeleteControl
+        what="dataset"
+        consequence={`“${dataset.name}”, its ${String(videos)} ${videos === 1 ? "video" : "videos"} with their frames, queries and labels`}
+        pending={remove.isPending}
+        error={remove.error}
+        onDelete={(force) => remove.mutate(force, { onSuccess: () => void navigate("/", { replace: true }) })}
+      />
+    </>
   );
 }

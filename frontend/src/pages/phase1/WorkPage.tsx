@@ -180,6 +180,13 @@ function WorkBody({
           </button>
         </div>
       );
+    case "closed":
+      return (
+        <div className="empty-state">
+          <h1>This campaign has ended</h1>
+          <p className="muted">{state.message}</p>
+        </div>
+      );
     case "signed-out":
       return (
         <div className="empty-state">
