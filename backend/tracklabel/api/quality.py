@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 from fastapi import APIRouter
 from fastapi.responses import Response
@@ -90,6 +90,12 @@ class GoldVideoScoreOut(BaseModel):
     accuracy: AccuracyOut
 
 
+class ProvenanceAccuracyOut(BaseModel):
+    phase: int
+    provenance: Literal["human", "confirmed", "unconfirmed"]
+    accuracy: AccuracyOut
+
+
 class ScopeOut(BaseModel):
     kind: str
     id: int
@@ -106,6 +112,8 @@ class QualityOut(BaseModel):
     paper_table: list[PaperRow]
     tapvid_within_2: float
     annotators: list[AnnotatorOut]
+    # Each phase's figures over the frames of each provenance (assist proposals or not).
+    provenance: list[ProvenanceAccuracyOut]
     videos: list[GoldVideoScoreOut]
 
 

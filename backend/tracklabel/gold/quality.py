@@ -10,6 +10,9 @@ What is measured, per scope (one campaign, or every campaign that used a gold da
   phase of each track. Over every frame but the query frame (its answer is the query point).
 - **videos**: the phases' figures per imported gold video (its campaign copies together).
 - **overall**: every annotator's own work pooled.
+- **provenance**: the phases' figures split by the provenance of each frame of the revision
+  (tracks/provenance.py): a person's, an assist's proposal someone confirmed, or one nobody
+  confirmed — how much a track assist helps or hurts, measured on gold.
 
 Errors are in the gold video's own pixels (after any ``--size`` fit at import). The paper's
 figures stand beside phase 1 and phase 2 (``PAPER``).
@@ -26,6 +29,7 @@ from sqlalchemy.orm import Session
 from tracklabel.gold import repository
 from tracklabel.metrics.accuracy import Accuracy, merge_all, track_accuracy
 from tracklabel.tracks.points import decode_points
+from tracklabel.tracks.provenance import Provenance, frame_provenance
 
 # Paper §3 "Validation of annotation quality" (Kubric): % within 2 px and mean error in px.
 PAPER: dict[int, dict[str, float]] = {
@@ -65,6 +69,8 @@ class QualityReport:
     phase_tracks: dict[int, int]
     annotators: list[AnnotatorScore] = field(default_factory=list)
     videos: list[VideoScore] = field(default_factory=list)
+    # phase → provenance name (human / confirmed / unconfirmed) → accuracy on those frames.
+    provenance: dict[int, dict[str, Accuracy]] = field(default_factory=dict)
 
 
 def _frames_but_query(num_frames: int, query_frame: int) -> list[int]:
@@ -101,11 +107,12 @@ def quality_report(
                 ann[f] = (a.x, a.y, 1.0)
         per_user[(user_id, 1)].append(track_accuracy(ann, gt, asked, query[track_id]))
 
-    newest: dict[tuple[int, int], tuple[int, np.ndarray]] = {}  # (track, phase) -> output
+    # (track, phase) -> the newest revision's id, points and per-frame provenance
+    newest: dict[tuple[int, int], tuple[int, np.ndarray, np.ndarray]] = {}
     refined: dict[tuple[int, int, int], np.ndarray] = {}  # (user, track, phase) -> newest
     for rev in repository.revisions_of(session, track_ids, (1, 2, 3)):
         pts = decode_points(rev.points, rev.num_frames)
-        newest[(rev.track_id, rev.phase)] = (rev.id, pts)
+        newest[(rev.track_id, rev.phase)] = (rev.id, pts, frame_provenance(rev.meta, len(pts)))
         if rev.phase >= 2 and rev.author_id is not None:
             refined[(rev.author_id, rev.track_id, rev.phase)] = pts
     for (user_id, track_id, phase), pts in refined.items():
@@ -115,12 +122,18 @@ def quality_report(
 
     phases: dict[int, list[Accuracy]] = defaultdict(list)
     per_video: dict[tuple[int, int], list[Accuracy]] = defaultdict(list)
-    for (track_id, phase), (_rid, pts) in sorted(newest.items()):
+    by_provenance: dict[tuple[int, str], list[Accuracy]] = defaultdict(list)
+    for (track_id, phase), (_rid, pts, codes) in sorted(newest.items()):
         gt = truth[track_id]
         frames = _frames_but_query(len(gt), query[track_id])
         acc = track_accuracy(pts, gt, frames, query[track_id])
         phases[phase].append(acc)
         per_video[(source[track_id], phase)].append(acc)
+        if len(codes) != len(gt):
+            continue
+        for p in Provenance:
+            mine = [f for f in frames if codes[f] == p]
+            by_provenance[(phase, p.name)].append(track_accuracy(pts, gt, mine, query[track_id]))
 
     names = repository.user_names(session, {u for u, _p in per_user})
     annotators = [
@@ -142,6 +155,10 @@ def quality_report(
         phase_tracks={p: len(accs) for p, accs in sorted(phases.items())},
         annotators=annotators,
         videos=videos,
+        provenance={
+            phase: {p.name: merge_all(by_provenance[(phase, p.name)]) for p in Provenance}
+            for phase in sorted(phases)
+        },
     )
 
 

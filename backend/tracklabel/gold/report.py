@@ -63,6 +63,11 @@ def report_to_json_dict(r: QualityReport) -> dict[str, Any]:
             }
             for a in r.annotators
         ],
+        "provenance": [
+            {"phase": phase, "provenance": name, "accuracy": acc.to_json_dict()}
+            for phase, split in r.provenance.items()
+            for name, acc in split.items()
+        ],
         "videos": [
             {
                 "video_id": v.video_id,
@@ -145,7 +150,23 @@ def _tables(r: QualityReport) -> list[tuple[str, list[str], list[list[str]]]]:
         [[v.name, str(v.phase), str(v.tracks), *_figures(v.accuracy)] for v in r.videos],
     )
     overall = ("Overall (all annotators' work)", FIGURE_HEADERS, [_figures(r.overall)])
-    return [paper, phases, annotators, videos, overall]
+    tables = [paper, phases, annotators, videos, overall]
+    assisted = [
+        (phase, name, acc)
+        for phase, split in r.provenance.items()
+        for name, acc in split.items()
+        if acc.frames
+    ]
+    if any(name != "human" for _p, name, _a in assisted):
+        tables.insert(
+            2,
+            (
+                "Per phase and provenance (human, confirmed or unconfirmed assist proposal)",
+                ["phase", "provenance", *FIGURE_HEADERS],
+                [[PHASE_NAMES.get(p, str(p)), name, *_figures(a)] for p, name, a in assisted],
+            ),
+        )
+    return tables
 
 
 def _md_escape(text: str) -> str:

@@ -1982,6 +1982,17 @@ export interface components {
             /** Y */
             y: number | null;
         };
+        /** ProvenanceAccuracyOut */
+        ProvenanceAccuracyOut: {
+            accuracy: components["schemas"]["AccuracyOut"];
+            /** Phase */
+            phase: number;
+            /**
+             * Provenance
+             * @enum {string}
+             */
+            provenance: "human" | "confirmed" | "unconfirmed";
+        };
         /**
          * ProvenanceFramesOut
          * @description Frames per provenance (tracklabel.tracks.provenance).
@@ -2007,6 +2018,8 @@ export interface components {
             paper_table: components["schemas"]["PaperRow"][];
             /** Phases */
             phases: components["schemas"]["PhaseOut"][];
+            /** Provenance */
+            provenance: components["schemas"]["ProvenanceAccuracyOut"][];
             scope: components["schemas"]["ScopeOut"];
             /** Tapvid Within 2 */
             tapvid_within_2: number;
