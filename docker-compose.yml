@@ -62,6 +62,8 @@ services:
         condition: service_healthy
     volumes:
       - ./deploy/nginx.conf:/etc/nginx/nginx.conf:ro
+      # nginx serves the frames itself, once the app said who may see them
+      - media:/data:ro
     ports:
       - "${TRACKLABEL_PORT:-8000}:8080"
 

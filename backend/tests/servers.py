@@ -4,6 +4,7 @@ ready, stop (the process and anything it started)."""
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -131,3 +132,76 @@ def running_server(
         yield server
     finally:
         _stop(proc)
+
+
+def nginx_binary() -> str | None:
+    found = shutil.which("nginx")
+    if found:
+        return found
+    return next((p for p in ("/usr/sbin/nginx", "/usr/local/sbin/nginx") if Path(p).exists()), None)
+
+
+def local_proxy_conf(upstreams: list[int], port: int, media_root: Path, tmp: Path) -> str:
+    """deploy/nginx.conf as it runs in docker-compose, pointed at servers on this machine:
+    the upstream is their ports instead of Docker's DNS name (``resolve`` needs nginx 1.27.3,
+    which the image has and Debian 12's 1.22 has not), the media directory and every path
+    nginx writes are under ``tmp``."""
+    conf = (ROOT / "deploy" / "nginx.conf").read_text()
+    temp = "".join(
+        f"{kind}_temp_path {tmp / kind}; "
+        for kind in ("client_body", "proxy", "fastcgi", "uwsgi", "scgi")
+    )
+    for old, new in (
+        ("pid /tmp/nginx.pid;", f"pid {tmp / 'nginx.pid'};"),
+        ("resolver 127.0.0.11 valid=10s ipv6=off;", temp),
+        ("server app:8000 resolve;", "".join(f"server 127.0.0.1:{p}; " for p in upstreams)),
+        ("listen 8080;", f"listen 127.0.0.1:{port};"),
+        ("access_log /dev/stdout tracklabel;", f"access_log {tmp / 'access.log'} tracklabel;"),
+        ("proxy_cache_path /tmp/nginx-frame-access", f"proxy_cache_path {tmp / 'frame-access'}"),
+        ("root /data/media;", f"root {media_root};"),
+    ):
+        assert old in conf, f"deploy/nginx.conf no longer has {old!r}: update tests/servers.py"
+        conf = conf.replace(old, new)
+    if os.geteuid() == 0:
+        # nginx started by root runs its workers as nobody, who cannot read a private
+        # temporary folder (as another user, the workers are that user)
+        conf = "user root;\n" + conf
+    return conf
+
+
+@contextmanager
+def running_proxy(
+    upstreams: list[int], media_root: Path, tmp: Path, timeout: float = 30.0
+) -> Iterator[Server]:
+    """nginx with deploy/nginx.conf (see local_proxy_conf) in front of ``upstreams``; its
+    access log is ``tmp``/access.log."""
+    nginx = nginx_binary()
+    if nginx is None:
+        raise RuntimeError("nginx is not installed")
+    port = free_port()
+    conf = tmp / "nginx.conf"
+    conf.write_text(local_proxy_conf(upstreams, port, media_root, tmp))
+    proc = subprocess.Popen(
+        [
+            nginx,
+            "-p",
+            str(tmp),
+            "-c",
+            str(conf),
+            "-g",
+            f"daemon off; error_log {tmp / 'error.log'};",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        server = Server(f"http://127.0.0.1:{port}", port, tmp / "access.log")
+        _wait(proc, server.base, "/healthz", timeout)
+        yield server
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=15)

@@ -96,6 +96,24 @@ def test_workers_see_only_videos_of_their_tasks(
 
         s.add(Lease(task_id=task.id, user_id=worker_id, expires_at=utcnow()))
     assert worker_client.get(url).status_code == 200
+    # what the reverse proxy asks before it serves the files itself (deploy/nginx.conf)
+    access = f"/api/videos/{v['id']}/frame-access"
+    r = worker_client.get(access)
+    assert r.status_code == 204 and r.content == b""
+    with db.session() as s:
+        key = s.get(Video, v["id"]).storage_key  # type: ignore[union-attr]
+    assert (r.headers["X-Frame-Dir"], r.headers["X-Frame-Ext"]) == (f"videos/{key}/frames", ".jpg")
+    root = client.app.state.store.root  # type: ignore[attr-defined]
+    assert (root / r.headers["X-Frame-Dir"] / "0.jpg").read_bytes() == worker_client.get(
+        url
+    ).content
+    # refusals are 401 or 403 only (all that nginx's auth_request passes on)
+    assert TestClient(client.app).get(access).status_code == 401
+    assert worker_client.get("/api/videos/999999/frame-access").status_code == 403
+    outsider = TestClient(client.app)
+    link = client.post("/api/workers", json={"display_name": "o"}).json()["link"]
+    outsider.post("/api/auth/worker-link", json={"token": link.rsplit("/w/", 1)[1]})
+    assert outsider.get(access).status_code == 403
 
 
 def test_healthz(client: TestClient) -> None:

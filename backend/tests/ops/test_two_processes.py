@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
 import subprocess
 import threading
 import time
@@ -33,11 +32,13 @@ from sqlalchemy import func, select, update
 
 from tests import dbutil, factories
 from tests.conftest import ADMIN_PASSWORD
-from tests.servers import CLI, ROOT, Server, free_port, running_servers
+from tests.servers import CLI, Server, nginx_binary, running_proxy, running_servers
 from tracklabel import migrate
 from tracklabel.auth import service as auth_service
 from tracklabel.auth.models import Role, User
 from tracklabel.db import Database, utcnow
+from tracklabel.media.models import Video
+from tracklabel.media.service import frame_path
 from tracklabel.media.storage import MediaStore
 from tracklabel.tasks.models import Lease, Phase1Answer, Task
 from tracklabel.tracks.models import TrackRevision
@@ -120,6 +121,7 @@ class Browser:
         )
         if "tracklabel_session" in r.cookies:
             self.cookie = r.cookies["tracklabel_session"]
+        assert "X-Request-ID" in r.headers, (r.status_code, r.headers, r.text[:500])
         with self.dep.lock:
             self.dep.request_ids[r.headers["X-Request-ID"]] = r.status_code
         return r
@@ -419,63 +421,13 @@ def test_every_request_is_logged_once_as_json_by_the_process_that_served_it(
     assert np.all(np.array(list(expected.values())) < 500), "a 500 in the run"
 
 
-NGINX = shutil.which("nginx") or next(
-    (p for p in ("/usr/sbin/nginx", "/usr/local/sbin/nginx") if Path(p).exists()), None
-)
-
-
-def _proxy_conf(dep: Deployment, port: int, tmp: Path) -> str:
-    """deploy/nginx.conf with its upstream pointed at the test's servers instead of Docker's
-    DNS name (``resolve`` needs nginx 1.27.3; the image has it, Debian 12's 1.22 has not)."""
-    conf = (ROOT / "deploy" / "nginx.conf").read_text()
-    upstreams = "".join(f"server 127.0.0.1:{s.port}; " for s in dep.servers)
-    temp = "".join(
-        f"{kind}_temp_path {tmp / kind}; "
-        for kind in ("client_body", "proxy", "fastcgi", "uwsgi", "scgi")
-    )
-    for old, new in (
-        ("pid /tmp/nginx.pid;", f"pid {tmp / 'nginx.pid'};"),
-        ("resolver 127.0.0.11 valid=10s ipv6=off;", temp),
-        ("server app:8000 resolve;", upstreams),
-        ("listen 8080;", f"listen 127.0.0.1:{port};"),
-        ("access_log /dev/stdout tracklabel;", f"access_log {tmp / 'access.log'} tracklabel;"),
-    ):
-        assert old in conf, f"deploy/nginx.conf no longer has {old!r}: update this test"
-        conf = conf.replace(old, new)
-    return conf
-
-
 def test_behind_the_proxy_of_docker_compose(deployment: Deployment, tmp_path: Path) -> None:
-    if NGINX is None:
+    if nginx_binary() is None:
         pytest.skip("nginx is not installed here: deploy/nginx.conf is not exercised")
-    port = free_port()
-    conf = tmp_path / "nginx.conf"
-    conf.write_text(_proxy_conf(deployment, port, tmp_path))
-    proc = subprocess.Popen(
-        [
-            NGINX,
-            "-p",
-            str(tmp_path),
-            "-c",
-            str(conf),
-            "-g",
-            f"daemon off; error_log {tmp_path / 'error.log'};",
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-    )
-    try:
-        proxy = Server(f"http://127.0.0.1:{port}", port, None)
-        deadline = time.monotonic() + 30
-        while True:
-            try:
-                if httpx.get(f"{proxy.base}/healthz", timeout=5).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                pass
-            assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""
-            assert time.monotonic() < deadline, "the proxy did not start"
-            time.sleep(0.1)
+    cid, token = new_campaign(deployment, tracks=1)
+    with running_proxy(
+        [s.port for s in deployment.servers], deployment.store.root, tmp_path
+    ) as proxy:
         dep = Deployment(
             deployment.url,
             deployment.db,
@@ -497,9 +449,39 @@ def test_behind_the_proxy_of_docker_compose(deployment: Deployment, tmp_path: Pa
         while not any(rid in line for s in deployment.servers for line in s.log_lines()):
             assert time.monotonic() < deadline, "the proxied request was not logged by the app"
             time.sleep(0.2)
-    finally:
-        proc.terminate()
-        proc.wait(timeout=15)
+
+        # Frames come from nginx itself once the app has said who may see them.
+        w = Browser(dep)
+        w.signed_in(enter(w, 0, token, "proxy-frames"))
+        assert w.call(0, "POST", f"/api/phase1/campaigns/{cid}/next").status_code == 200
+        with deployment.db.session() as s:
+            video = s.get(Video, deployment.video_id)
+            assert video is not None
+            files = [frame_path(deployment.store, video, t) for t in range(FRAMES)]
+        for t in [*range(FRAMES), 0, 1]:
+            r = w.call(0, "GET", f"/api/videos/{deployment.video_id}/frames/{t}")
+            assert r.status_code == 200 and r.content == files[t].read_bytes()
+            assert r.headers["Content-Type"] == "image/jpeg"
+            assert "server-timing" not in r.headers  # not the app's answer
+            assert "immutable" in r.headers["Cache-Control"]
+        # refusals and mistakes are the app's own JSON errors, and none is cached
+        frame = f"/api/videos/{deployment.video_id}/frames"
+        outsider = Browser(dep)
+        outsider.signed_in(enter(outsider, 0, token, "proxy-outsider"))
+        for who, path, status, error in (
+            (Browser(dep), f"{frame}/0", 401, "not_authenticated"),
+            (outsider, f"{frame}/0", 403, "forbidden"),
+            (w, f"{frame}/{FRAMES}", 404, "frame_out_of_range"),
+            (w, "/api/videos/999999/frames/0", 404, "not_found"),
+        ):
+            for _ in range(2):
+                r = who.call(0, "GET", path)
+                assert (r.status_code, r.json()["error"]) == (status, error), (path, r.text)
+        # one app request opened the video for the worker: the other frames never reached it
+        access = [
+            line for s in deployment.servers for line in s.log_lines() if "frame-access" in line
+        ]
+        assert len([x for x in access if '"status":204' in x]) == 1, access
     # the proxy spread the requests over both replicas
     upstreams = Counter(
         json.loads(line)["upstream"] for line in (tmp_path / "access.log").read_text().splitlines()

@@ -1,6 +1,6 @@
 from __future__ import annotations
 
-from pathlib import Path
+import datetime as dt
 from typing import Annotated
 
 from fastapi import APIRouter, Query, Request, Response, status
@@ -14,12 +14,14 @@ from tracklabel.api.deps import (
     SessionDep,
     StaffUser,
     StoreDep,
-    in_one_thread,
+    in_one_thread_with,
 )
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import RenameIn, VideoOut
 from tracklabel.auth.models import User
-from tracklabel.media import removal, service
+from tracklabel.errors import Forbidden, NotFound
+from tracklabel.media import removal, repository, service
+from tracklabel.media.models import Video
 
 router = APIRouter(prefix="/api/videos", tags=["videos"], route_class=TransactionalRoute)
 
@@ -74,18 +76,54 @@ def delete_video(
     responses={200: {"content": {"image/jpeg": {}}}, 304: {"description": "not modified"}},
 )
 async def get_frame(video_id: int, t: int, request: Request, store: StoreDep) -> Response:
-    """Frame t as JPEG. Frames are fetched many times a second while stepping: one thread hop."""
+    """Frame t as JPEG. Frames are fetched many times a second while stepping: one thread hop,
+    one query (the session, the video and the worker's access), the file read in that thread."""
 
-    def work(session: Session, user: User) -> tuple[Path, str]:
-        video = service.get_video(session, video_id)
-        service.ensure_can_view(session, user, video)
-        return service.frame_path(store, video, t), f'"{video.storage_key}-{t}"'
+    def lookup(
+        session: Session, session_id: str, now: dt.datetime
+    ) -> tuple[User, str, tuple[Video, bool] | None] | None:
+        return repository.frame_context(session, session_id, now, video_id)
 
-    path, etag = await in_one_thread(request, work)
+    def work(
+        session: Session, user: User, found: tuple[Video, bool] | None
+    ) -> tuple[bytes | None, str]:
+        if found is None:
+            raise NotFound(f"video {video_id} does not exist")
+        video, leased = found
+        service.ensure_can_view(session, user, video, leased=leased)
+        path = service.frame_path(store, video, t)
+        etag = f'"{video.storage_key}-{t}"'
+        return (None if _etag_matches(request, etag) else path.read_bytes()), etag
+
+    data, etag = await in_one_thread_with(request, lookup, work)
     headers = {"ETag": etag, "Cache-Control": IMMUTABLE}
-    if _etag_matches(request, etag):
+    if data is None:
         return Response(status_code=304, headers=headers)
-    return FileResponse(path, media_type="image/jpeg", headers=headers)
+    return Response(data, media_type="image/jpeg", headers=headers)
+
+
+@router.get("/{video_id}/frame-access", include_in_schema=False, status_code=204)
+async def frame_access(video_id: int, request: Request, store: StoreDep) -> Response:
+    """For the reverse proxy (deploy/nginx.conf), which serves frames itself: may this session
+    see this video's frames, and where are they? 204 with the folder (relative to the media
+    directory) and the files' extension. Refusals are 401 or 403 (nginx's auth_request passes
+    no other status); the proxy then asks the frame route, which says precisely why."""
+
+    def lookup(
+        session: Session, session_id: str, now: dt.datetime
+    ) -> tuple[User, str, tuple[Video, bool] | None] | None:
+        return repository.frame_context(session, session_id, now, video_id)
+
+    def work(session: Session, user: User, found: tuple[Video, bool] | None) -> tuple[str, str]:
+        if found is None:
+            raise Forbidden(f"video {video_id} does not exist")
+        video, leased = found
+        service.ensure_can_view(session, user, video, leased=leased)
+        first = service.frame_path(store, video, 0)
+        return str(first.parent.relative_to(store.root)), first.suffix
+
+    folder, ext = await in_one_thread_with(request, lookup, work)
+    return Response(status_code=204, headers={"X-Frame-Dir": folder, "X-Frame-Ext": ext})
 
 
 @router.get(

@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
-from sqlalchemy import func, select
+import datetime as dt
+import functools
+from typing import Any
+
+from sqlalchemy import bindparam, exists, func, select
 from sqlalchemy.orm import Session
 
+from tracklabel.auth.models import User
 from tracklabel.media.models import Dataset, Video
 
 
@@ -63,3 +68,37 @@ def worker_has_video(session: Session, user_id: int, video_id: int) -> bool:
         .limit(1)
     )
     return session.scalar(stmt) is not None
+
+
+@functools.cache
+def _frame_context() -> Any:
+    # Built once (every frame request runs it), on first use: the task models import this
+    # module's neighbours.
+    from tracklabel.auth.repository import LIVE_SESSION
+    from tracklabel.tasks.models import Lease, Task
+    from tracklabel.tracks.models import Track
+
+    leased = exists(
+        select(Lease.id)
+        .join(Task, Task.id == Lease.task_id)
+        .join(Track, Track.id == Task.track_id)
+        .where(Lease.user_id == User.id, Track.video_id == bindparam("video_id"))
+    )
+    return LIVE_SESSION.add_columns(Video, leased.label("leased")).outerjoin(
+        Video, Video.id == bindparam("video_id")
+    )
+
+
+def frame_context(
+    session: Session, session_id: str, now: dt.datetime, video_id: int
+) -> tuple[User, str, tuple[Video, bool] | None] | None:
+    """For a frame request, in one round trip: the session's user and CSRF token (see
+    auth.repository.LIVE_SESSION), and the video with whether the user ever held a lease on
+    it (None when there is no such video). None when the session is not live."""
+    row = session.execute(
+        _frame_context(), {"sid": session_id, "now": now, "video_id": video_id}
+    ).first()
+    if row is None:
+        return None
+    video = row[2]
+    return row[0], row[1], None if video is None else (video, bool(row[3]))

@@ -279,9 +279,14 @@ def thumbnail_path(store: MediaStore, video: Video) -> Path:
     return path if path.exists() else store.frame_path(video.storage_key, 0)
 
 
-def ensure_can_view(session: Session, user: User, video: Video) -> None:
-    """Staff see every video; a crowd worker only the videos of their own tasks."""
+def ensure_can_view(
+    session: Session, user: User, video: Video, *, leased: bool | None = None
+) -> None:
+    """Staff see every video; a crowd worker only the videos of their own tasks (``leased``:
+    whether they held a lease on one, when the caller looked it up already)."""
     if user.role in (Role.admin, Role.refiner):
         return
-    if not repository.worker_has_video(session, user.id, video.id):
+    if leased is None:
+        leased = repository.worker_has_video(session, user.id, video.id)
+    if not leased:
         raise Forbidden("this video is not part of your tasks")

@@ -946,7 +946,8 @@ export interface paths {
         };
         /**
          * Get Frame
-         * @description Frame t as JPEG. Frames are fetched many times a second while stepping: one thread hop.
+         * @description Frame t as JPEG. Frames are fetched many times a second while stepping: one thread hop,
+         *     one query (the session, the video and the worker's access), the file read in that thread.
          */
         get: operations["get_frame_api_videos__video_id__frames__t__get"];
         put?: never;
