@@ -211,7 +211,12 @@ def speed_1080p(tmp: Path, spans: int, videos: list[HdVideo]) -> None:
                 s, store, dataset, hd.frames_dir, options, name=hd.name
             ).video
             s.expunge(video)
-        size = np.mean([store.frame_path(video.storage_key, t).stat().st_size for t in range(101)])
+        size = np.mean(
+            [
+                store.frame_path(video.storage_key, t, video.frame_format).stat().st_size
+                for t in range(101)
+            ]
+        )
         print(f"\n1080p {hd.name}: stored JPEGs {size / 1024:.0f} KB a frame on average")
         _time_spans(store, video, hd, spans)
     db.dispose()

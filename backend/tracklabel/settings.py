@@ -26,6 +26,10 @@ class Settings(BaseSettings):
     secret_key: str = DEFAULT_SECRET
     max_upload_bytes: int = Field(default=2 * 1024**3, gt=0)
     jpeg_quality: int = Field(default=92, ge=10, le=100)
+    # Frames Tracklabel encodes itself (decoded from a video, PNG frames, imported arrays):
+    # "jpeg" at jpeg_quality, or "png" to keep their pixels exactly. JPEG frames (a folder or
+    # zip of DAVIS-style JPEGs) are stored byte for byte either way.
+    frame_format: Literal["jpeg", "png"] = "jpeg"
     # Decompression bombs: an image or video declaring more pixels per frame, or a video with
     # more frames, is refused before it is decoded.
     max_frame_pixels: int = Field(default=DEFAULT_MAX_FRAME_PIXELS, gt=0)

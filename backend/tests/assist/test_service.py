@@ -165,7 +165,7 @@ def test_a_missing_frame_is_a_clear_error(
 ) -> None:
     video, synth = stored
     n = steady_track(synth)
-    store.frame_path(video.storage_key, 3).unlink()
+    store.frame_path(video.storage_key, 3, video.frame_format).unlink()
     with pytest.raises(NotFound, match="frame 3 is missing"):
         service.assist_span(store, video, keyframes(synth, n, [0, 6]), (0, 6), Mode.flow)
 

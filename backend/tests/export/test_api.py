@@ -56,7 +56,8 @@ def test_itto_zip_streams_the_layout(admin_client: TestClient, built: BuiltDatas
             "synth/annotations/beta/beta_random.npy",
             "synth/export.json",
         } <= names
-        assert "synth/annotations/beta/beta_background.npy" not in names
+        empty = np.load(io.BytesIO(z.read("synth/annotations/beta/beta_background.npy")))
+        assert empty.shape == (0, T, 4) and empty.dtype == np.float32
         assert z.getinfo("synth/frames/alpha/0.jpg").compress_type == zipfile.ZIP_STORED
         doc = json.loads(z.read("synth/annotations/alpha/alpha_tracks.json"))
         assert len(doc["tracks"]) == n_alpha

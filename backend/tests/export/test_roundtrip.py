@@ -54,7 +54,7 @@ def test_itto_layout(built: BuiltDataset, db: Database, store: MediaStore, tmp_p
         key = s.get(Video, alpha.video_id).storage_key  # type: ignore[union-attr]
     for t in range(T):  # the stored JPEGs, byte for byte
         assert (root / f"frames/alpha/{t}.jpg").read_bytes() == store.frame_path(
-            key, t
+            key, t, "jpeg"
         ).read_bytes()
     ann = root / "annotations"
     assert sorted(p.name for p in (ann / "alpha").iterdir()) == [
@@ -63,7 +63,10 @@ def test_itto_layout(built: BuiltDataset, db: Database, store: MediaStore, tmp_p
         "alpha_random.npy",
         "alpha_tracks.json",
     ]
-    assert not (ann / "beta" / "beta_background.npy").exists()  # no background tracks
+    # All three files always (FORMATS.md), an empty [0, T, 4] one for a kind without tracks:
+    # a reader that opens all three must not fail.
+    empty = np.load(ann / "beta" / "beta_background.npy", allow_pickle=False)
+    assert empty.shape == (0, T, 4) and empty.dtype == np.float32
     assert not (root / "masks" / "beta").exists()
     masks = sorted((root / "masks" / "alpha").iterdir(), key=lambda p: int(p.stem))
     assert [p.name for p in masks] == [f"{t}.png" for t in range(T)]

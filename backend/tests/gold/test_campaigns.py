@@ -93,8 +93,11 @@ def test_each_campaign_gets_its_own_copy_with_interleaved_task_ids(
         # Frames are hard links of the original's (no extra disk), under a new key.
         orig = s.get(Video, gold_setup.gold_video)
         assert orig is not None
-        src = store.frame_path(orig.storage_key, 0)
-        assert all(store.frame_path(k, 0).stat().st_ino == src.stat().st_ino for k in keys)
+        src = store.frame_path(orig.storage_key, 0, orig.frame_format)
+        assert all(
+            store.frame_path(k, 0, orig.frame_format).stat().st_ino == src.stat().st_ino
+            for k in keys
+        )
     # Gold task ids are spread among the real ones, not a block after them.
     real, gold = gold_task_ids(db, a["id"])
     assert min(gold) < max(real) and max(gold) > min(real)

@@ -279,7 +279,7 @@ def test_fit_to_size_crops_and_scales_the_ground_truth_exactly(
         assert 0 <= q.y < 90
     # The frames show the same content where it was: the crop of the scaled source.
     scaled = cv2.resize(v.frames[0], (160, 160), interpolation=cv2.INTER_CUBIC)[35:125]
-    jpeg = cv2.imread(str(store.frame_path(video.storage_key, 0)))[..., ::-1]
+    jpeg = cv2.imread(str(store.frame_path(video.storage_key, 0, video.frame_format)))[..., ::-1]
     assert np.abs(jpeg.astype(int) - scaled.astype(int)).mean() < 6
 
 

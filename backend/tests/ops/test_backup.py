@@ -260,7 +260,9 @@ def test_backup_under_writes_then_restore_brings_back_every_row_and_file(
                 last = max(videos, key=lambda v: v.id)
                 frame = c.get(f"/api/videos/{last.id}/frames/{last.num_frames - 1}")
                 assert frame.status_code == 200
-                source_frame = store.frame_path(last.storage_key, last.num_frames - 1)
+                source_frame = store.frame_path(
+                    last.storage_key, last.num_frames - 1, last.frame_format
+                )
                 assert frame.content == source_frame.read_bytes()
         finally:
             restored_db.dispose()

@@ -22,6 +22,7 @@ from tracklabel.auth.models import User
 from tracklabel.errors import Forbidden, NotFound
 from tracklabel.media import removal, repository, service
 from tracklabel.media.models import Video
+from tracklabel.media.storage import FRAME_MEDIA_TYPE
 
 router = APIRouter(prefix="/api/videos", tags=["videos"], route_class=TransactionalRoute)
 
@@ -73,11 +74,15 @@ def delete_video(
 @router.get(
     "/{video_id}/frames/{t}",
     response_class=Response,
-    responses={200: {"content": {"image/jpeg": {}}}, 304: {"description": "not modified"}},
+    responses={
+        200: {"content": {"image/jpeg": {}, "image/png": {}}},
+        304: {"description": "not modified"},
+    },
 )
 async def get_frame(video_id: int, t: int, request: Request, store: StoreDep) -> Response:
-    """Frame t as JPEG. Frames are fetched many times a second while stepping: one thread hop,
-    one query (the session, the video and the worker's access), the file read in that thread."""
+    """Frame t as stored: JPEG, or PNG for a video stored losslessly. Frames are fetched many
+    times a second while stepping: one thread hop, one query (the session, the video and the
+    worker's access), the file read in that thread."""
 
     def lookup(
         session: Session, session_id: str, now: dt.datetime
@@ -86,20 +91,21 @@ async def get_frame(video_id: int, t: int, request: Request, store: StoreDep) ->
 
     def work(
         session: Session, user: User, found: tuple[Video, bool] | None
-    ) -> tuple[bytes | None, str]:
+    ) -> tuple[bytes | None, str, str]:
         if found is None:
             raise NotFound(f"video {video_id} does not exist")
         video, leased = found
         service.ensure_can_view(session, user, video, leased=leased)
         path = service.frame_path(store, video, t)
         etag = f'"{video.storage_key}-{t}"'
-        return (None if _etag_matches(request, etag) else path.read_bytes()), etag
+        data = None if _etag_matches(request, etag) else path.read_bytes()
+        return data, etag, FRAME_MEDIA_TYPE[video.frame_format]
 
-    data, etag = await in_one_thread_with(request, lookup, work)
+    data, etag, media_type = await in_one_thread_with(request, lookup, work)
     headers = {"ETag": etag, "Cache-Control": IMMUTABLE}
     if data is None:
         return Response(status_code=304, headers=headers)
-    return Response(data, media_type="image/jpeg", headers=headers)
+    return Response(data, media_type=media_type, headers=headers)
 
 
 @router.get("/{video_id}/frame-access", include_in_schema=False, status_code=204)

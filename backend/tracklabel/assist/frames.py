@@ -111,7 +111,12 @@ def read_frames(
     """Frames start..end as grayscale crops to ``window`` (views of the cached frames)."""
     size = (video.width, video.height)
     jobs = [
-        _pool.submit(_decode, store.frame_path(video.storage_key, t), (video.storage_key, t), size)
+        _pool.submit(
+            _decode,
+            store.frame_path(video.storage_key, t, video.frame_format),
+            (video.storage_key, t),
+            size,
+        )
         for t in range(start, end + 1)
     ]
     return [window.crop(job.result()) for job in jobs]

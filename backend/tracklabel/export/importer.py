@@ -2,7 +2,7 @@
 exported again (FORMATS.md "ITTO layout").
 
 Each ``annotations/<video>/`` becomes a video ingested through the ordinary ingest from
-``frames/<video>/`` (so its frames are re-encoded like any other), with one Query, Track and
+``frames/<video>/`` (its JPEG frames are kept byte for byte), with one Query, Track and
 TrackRevision per track row, in file order (gradient, random, background). From the sidecar,
 when there is one: kind, object (a mask label), query frame and point, phase, annotators and
 machine-proposed frames. Without it: the kind of the file, no object, the query frame from

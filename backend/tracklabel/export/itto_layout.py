@@ -3,9 +3,10 @@
 Entries come one video at a time so that a directory writer and a streamed zip both hold one
 frame (and one video's arrays) in memory, never the whole dataset.
 
-Per video: ``frames/<v>/<t>.jpg`` (the stored JPEGs, byte for byte), ``metadata/<v>.json``,
-``annotations/<v>/<v>_{gradient,random,background}.npy`` (gradient and random always, possibly
-with N = 0, because loaders open both; background only when there are background tracks), the
+Per video: ``frames/<v>/<t>.jpg`` (the stored frames, byte for byte: a JPEG source's own
+files; ``<t>.png`` for a video stored losslessly), ``metadata/<v>.json``,
+``annotations/<v>/<v>_{gradient,random,background}.npy`` (all three always, an empty
+``[0, T, 4]`` array for a kind without tracks, because loaders open all three), the
 ``<v>_tracks.json`` sidecar, and ``masks/<v>/<t>.png`` when masks were imported. Last comes
 ``export.json``, a manifest Tracklabel adds at the root (revision policy, skipped tracks); the
 public loaders only look inside the folders, so it breaks nothing.
@@ -28,7 +29,7 @@ from tracklabel.errors import NotFound
 from tracklabel.evaluation.itto import KINDS
 from tracklabel.export.arrays import itto_array
 from tracklabel.export.plan import ExportPlan, VideoArrays, VideoPlan
-from tracklabel.media.storage import MediaStore
+from tracklabel.media.storage import FRAME_SUFFIX, MediaStore
 from tracklabel.tracks.provenance import Provenance
 
 Advance = Callable[[int], None]
@@ -124,15 +125,11 @@ def sidecar(video: VideoPlan, arrays: VideoArrays, omitted: bool) -> dict[str, A
 
 
 def annotation_arrays(video: VideoPlan, arrays: VideoArrays) -> dict[str, np.ndarray]:
-    """kind → float32 [N_kind, T, 4]; background only if it has rows."""
+    """kind → float32 [N_kind, T, 4], every kind (N_kind = 0 when it has no tracks)."""
     data = itto_array(arrays.xy, arrays.visible, [tr.query_frame for tr in video.tracks])
+    data = data.reshape(len(video.tracks), video.video.num_frames, 4).astype(np.float32)
     kinds = np.array([tr.file_kind for tr in video.tracks], dtype=object)
-    out = {}
-    for kind in KINDS:
-        rows = data[kinds == kind]
-        if kind != "background" or len(rows):
-            out[kind] = rows
-    return out
+    return {kind: data[kinds == kind] for kind in KINDS}
 
 
 def _video_entries(
@@ -145,9 +142,9 @@ def _video_entries(
     v = video.video
     digest = hashlib.sha256()
     for t in range(v.num_frames):
-        data = _read(store.frame_path(v.storage_key, t), f"frame {t} of {v.name}")
+        data = _read(store.frame_path(v.storage_key, t, v.frame_format), f"frame {t} of {v.name}")
         digest.update(data)
-        yield Entry(f"frames/{v.name}/{t}.jpg", [data], compress=False)
+        yield Entry(f"frames/{v.name}/{t}{FRAME_SUFFIX[v.frame_format]}", [data], compress=False)
         if advance is not None:
             advance(1)
     metadata = {
@@ -156,7 +153,7 @@ def _video_entries(
         "height": v.height,
         "num_frames": v.num_frames,
         "source": v.source_name,
-        # Of the exported JPEG files, concatenated in frame order: verifiable after unpacking.
+        # Of the exported frame files, concatenated in frame order: verifiable after unpacking.
         "frames_sha256": digest.hexdigest(),
     }
     yield Entry(f"metadata/{v.name}.json", [_json_bytes(metadata)])

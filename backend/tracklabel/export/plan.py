@@ -54,6 +54,7 @@ class VideoInfo:
     num_frames: int
     source_name: str
     has_masks: bool
+    frame_format: str
 
     @classmethod
     def of(cls, v: Video) -> VideoInfo:
@@ -67,6 +68,7 @@ class VideoInfo:
             v.num_frames,
             v.source_name,
             v.masks_imported_at is not None,
+            v.frame_format,
         )
 
 

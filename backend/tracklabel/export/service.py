@@ -67,7 +67,7 @@ def check_media(store: MediaStore, plan: ExportPlan) -> None:
     byte than an archive that breaks off half-way."""
     for video in plan.videos:
         v = video.video
-        paths = [store.frame_path(v.storage_key, t) for t in range(v.num_frames)]
+        paths = [store.frame_path(v.storage_key, t, v.frame_format) for t in range(v.num_frames)]
         if v.has_masks:
             paths += [store.mask_path(v.storage_key, t) for t in range(v.num_frames)]
         missing = [p for p in paths if not p.is_file()]

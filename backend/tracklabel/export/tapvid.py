@@ -40,7 +40,7 @@ def read_video_rgb(
     v = video.video
     frames = np.empty((v.num_frames, v.height, v.width, 3), dtype=np.uint8)
     for t in range(v.num_frames):
-        bgr = cv2.imread(str(store.frame_path(v.storage_key, t)), cv2.IMREAD_COLOR)
+        bgr = cv2.imread(str(store.frame_path(v.storage_key, t, v.frame_format)), cv2.IMREAD_COLOR)
         if bgr is None or bgr.shape[:2] != (v.height, v.width):
             raise NotFound(f"frame {t} of {v.name} is missing or damaged in the media directory")
         frames[t] = bgr[..., ::-1]

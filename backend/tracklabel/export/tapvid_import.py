@@ -17,7 +17,8 @@ order. TAP-Vid holds less than Tracklabel stores, so:
   within float32 rounding. Frames not visible hold the last visible position (the query point
   before any), as the exports write them: TAP-Vid's positions there are not annotations;
 - frames: written as PNG (lossless) into a temporary folder and ingested like any frame
-  folder, so they are re-encoded as JPEG like every ingest. The fps is ``fps`` if given, else
+  folder, so they are stored as TRACKLABEL_FRAME_FORMAT says (JPEG by default, PNG keeps the
+  pixels exactly). The fps is ``fps`` if given, else
   the ingest's default for frame folders;
 - provenance: an optional ``provenance`` key per video (uint8 [N, T]: 0 human, 1 confirmed,
   2 unconfirmed proposal), which Tracklabel's export adds, is kept in the revisions' meta;

@@ -101,6 +101,7 @@ def copy_for_campaign(
         header_frames=original.header_frames,
         sha256=original.sha256,
         storage_key=key,
+        frame_format=original.frame_format,
         masks_imported_at=original.masks_imported_at,
     )
     session.add(copy)

@@ -22,11 +22,14 @@ from tracklabel.media.images import (
     image_header,
     size_problem,
 )
+from tracklabel.media.storage import FRAME_SUFFIX
 
 VIDEO_SUFFIXES = frozenset({".mp4", ".avi", ".webm", ".mov", ".mkv", ".m4v", ".mpg", ".mpeg"})
 FRAME_NAME_RE = re.compile(r"^(\d+)\.(jpe?g|png)$", re.IGNORECASE)
 DEFAULT_FOLDER_FPS = 30.0
 THUMB_WIDTH = 320
+# Lossless frames: level 1 is several times faster to write than the default and barely larger.
+PNG_COMPRESSION = 1
 
 # (frames done, frames expected or None)
 Progress = Callable[[int, int | None], None]
@@ -44,6 +47,10 @@ class FrameOptions:
     jpeg_quality: int = 92
     max_frame_pixels: int = DEFAULT_MAX_FRAME_PIXELS
     max_frames: int = DEFAULT_MAX_FRAMES
+    # How frames Tracklabel must encode itself are stored (decoded from a video, PNG frames,
+    # JPEGs a browser could show otherwise): "jpeg" (jpeg_quality) or "png" (lossless).
+    # Plain JPEG frames are always stored as they are when the video's frames are JPEG.
+    frame_format: str = "jpeg"
 
 
 @dataclass
@@ -56,6 +63,7 @@ class Decoded:
     header_frames: int | None
     sha256: str
     warnings: list[str] = field(default_factory=list)
+    frame_format: str = "jpeg"  # how the frames are stored: "jpeg" or "png"
 
 
 def _sha256_file(path: Path) -> str:
@@ -75,12 +83,15 @@ def _check_size(size: tuple[int, int], first: tuple[int, int] | None, origin: st
 
 
 class _FrameWriter:
+    """Writes frames 0, 1, ... of one video, all in one format: JPEG when the first frame is a
+    plain JPEG (stored as it is) or when frames are encoded as JPEG, else PNG."""
+
     def __init__(self, out_dir: Path, options: FrameOptions) -> None:
         self.frames_dir = out_dir / "frames"
         self.frames_dir.mkdir(parents=True, exist_ok=True)
         self.out_dir = out_dir
         self.options = options
-        self.params = [cv2.IMWRITE_JPEG_QUALITY, options.jpeg_quality]
+        self.format: str | None = None
         self.count = 0
         self.size: tuple[int, int] | None = None
 
@@ -91,7 +102,9 @@ class _FrameWriter:
             raise DecodeError(f"{origin} {problem}; nothing was stored")
         _check_size((width, height), self.size, origin)
 
-    def write(self, bgr: np.ndarray, origin: str) -> None:
+    def write(self, bgr: np.ndarray, origin: str, jpeg: bytes | None = None) -> None:
+        """Store the next frame: ``jpeg``, the source file when it is a plain JPEG, byte for
+        byte if the video's frames are JPEG; else ``bgr`` (its decoded pixels) encoded."""
         h, w = bgr.shape[:2]
         if self.count >= self.options.max_frames:
             raise DecodeError(
@@ -102,10 +115,33 @@ class _FrameWriter:
             self.check_declared(w, h, origin)
             self.size = (w, h)
             self._write_thumbnail(bgr)
+            self.format = "jpeg" if jpeg is not None else self.options.frame_format
         _check_size((w, h), self.size, origin)
-        if not cv2.imwrite(str(self.frames_dir / f"{self.count}.jpg"), bgr, self.params):
+        if self.format == "jpeg" and jpeg is None and self.options.frame_format == "png":
+            self._to_png()  # a frame that must be encoded, in a video stored losslessly
+        path = self.frames_dir / f"{self.count}{FRAME_SUFFIX[self.format or 'jpeg']}"
+        if jpeg is not None and self.format == "jpeg":
+            path.write_bytes(jpeg)
+        elif not cv2.imwrite(str(path), bgr, self._params()):
             raise DecodeError(f"could not write frame {self.count} to the media directory")
         self.count += 1
+
+    def _params(self) -> list[int]:
+        if self.format == "png":
+            return [cv2.IMWRITE_PNG_COMPRESSION, PNG_COMPRESSION]
+        return [cv2.IMWRITE_JPEG_QUALITY, self.options.jpeg_quality]
+
+    def _to_png(self) -> None:
+        """The JPEGs stored so far become PNGs of their decoded pixels (nothing is lost)."""
+        self.format = "png"
+        for t in range(self.count):
+            old = self.frames_dir / f"{t}.jpg"
+            bgr = cv2.imread(str(old), cv2.IMREAD_COLOR)
+            if bgr is None or not cv2.imwrite(
+                str(self.frames_dir / f"{t}.png"), bgr, self._params()
+            ):
+                raise DecodeError(f"could not write frame {t} to the media directory")
+            old.unlink()
 
     def _write_thumbnail(self, bgr: np.ndarray) -> None:
         h, w = bgr.shape[:2]
@@ -172,6 +208,7 @@ def decode_video_file(
         header_frames=header_frames,
         sha256=_sha256_file(path),
         warnings=warnings,
+        frame_format=writer.format or "jpeg",
     )
 
 
@@ -252,7 +289,7 @@ def _decode_frame_sources(
         image = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
         if image is None:
             raise DecodeError(f"{origin}: {name} is not a readable image")
-        writer.write(image, f"{origin}: {name}")
+        writer.write(image, f"{origin}: {name}", data if header.plain_jpeg else None)
         if progress is not None:
             progress(writer.count, len(items))
     assert writer.size is not None
@@ -264,6 +301,7 @@ def _decode_frame_sources(
         num_frames=writer.count,
         header_frames=None,
         sha256=h.hexdigest(),
+        frame_format=writer.format or "jpeg",
     )
 
 

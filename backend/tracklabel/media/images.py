@@ -32,6 +32,11 @@ class ImageHeader:
     kind: str  # "jpeg" or "png"
     width: int
     height: int
+    # A JPEG every consumer decodes to the same pixels in the same orientation: 8-bit Huffman
+    # (baseline, extended or progressive), grey or YCbCr, no EXIF rotation. Only such a file is
+    # stored byte for byte; any other is decoded and encoded (a browser, OpenCV and the
+    # TAP-Vid reader could otherwise disagree on CMYK, 12-bit, lossless or rotated files).
+    plain_jpeg: bool = False
 
     @property
     def pixels(self) -> int:
@@ -48,11 +53,33 @@ def png_header(data: bytes) -> ImageHeader | None:
     return ImageHeader("png", width, height)
 
 
+def _exif_orientation(segment: bytes) -> int | None:
+    """The orientation tag (0x0112) of an APP1 Exif segment's first IFD, if any."""
+    if not segment.startswith(b"Exif\0\0") or len(segment) < 14:
+        return None
+    tiff = segment[6:]
+    order = {b"II": "<", b"MM": ">"}.get(tiff[:2])
+    if order is None:
+        return None
+    try:
+        (ifd,) = struct.unpack(order + "I", tiff[4:8])
+        (count,) = struct.unpack(order + "H", tiff[ifd : ifd + 2])
+        for k in range(count):
+            entry = tiff[ifd + 2 + 12 * k : ifd + 14 + 12 * k]
+            tag, _type, _n, value = struct.unpack(order + "HHIH", entry[:10])
+            if tag == 0x0112:
+                return int(value)
+    except struct.error:
+        return None
+    return None
+
+
 def jpeg_header(data: bytes) -> ImageHeader | None:
     """The size in the first start-of-frame segment, walking the marker segments before it."""
     if not data.startswith(JPEG_SOI):
         return None
     pos = 2
+    orientation: int | None = None
     while pos + 4 <= len(data):
         if data[pos] != 0xFF:
             return None
@@ -68,11 +95,19 @@ def jpeg_header(data: bytes) -> ImageHeader | None:
         (length,) = struct.unpack(">H", data[pos + 2 : pos + 4])
         if length < 2:
             return None
+        if marker == 0xE1 and orientation is None:
+            orientation = _exif_orientation(data[pos + 4 : pos + 2 + length])
         if marker in _SOF_MARKERS:
-            if pos + 9 > len(data):
+            if pos + 10 > len(data):
                 return None
-            height, width = struct.unpack(">HH", data[pos + 5 : pos + 9])
-            return ImageHeader("jpeg", width, height)
+            precision, height, width, components = struct.unpack(">BHHB", data[pos + 4 : pos + 10])
+            plain = (
+                marker in (0xC0, 0xC1, 0xC2)
+                and precision == 8
+                and components in (1, 3)
+                and orientation in (None, 1)
+            )
+            return ImageHeader("jpeg", width, height, plain)
         pos += 2 + length
     return None
 

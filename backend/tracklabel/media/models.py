@@ -37,6 +37,9 @@ class Video(Base):
     # Frames live under media/videos/<storage_key>/; a key (not the id) lets files be
     # written before the row exists and removed if the row is never committed.
     storage_key: Mapped[str] = mapped_column(String(32), unique=True)
+    # "jpeg": JPEG sources byte for byte, or frames Tracklabel encoded as JPEG; "png": frames
+    # Tracklabel encoded losslessly (TRACKLABEL_FRAME_FORMAT=png). See media/decode.py.
+    frame_format: Mapped[str] = mapped_column(String(8), default="jpeg", server_default="jpeg")
     # Set when object masks were imported (they live next to the frames).
     masks_imported_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime())
     # Flagged by an admin: its phase-2 results get a second refinement (phase 3).

@@ -40,6 +40,7 @@ class IngestOptions:
     max_bytes: int
     max_frame_pixels: int = DEFAULT_MAX_FRAME_PIXELS
     max_frames: int = DEFAULT_MAX_FRAMES
+    frame_format: str = "jpeg"  # of frames Tracklabel encodes (see decode.FrameOptions)
 
     @classmethod
     def from_settings(cls, settings: Settings) -> IngestOptions:
@@ -48,11 +49,14 @@ class IngestOptions:
             settings.max_upload_bytes,
             settings.max_frame_pixels,
             settings.max_frames,
+            settings.frame_format,
         )
 
     @property
     def frames(self) -> FrameOptions:
-        return FrameOptions(self.jpeg_quality, self.max_frame_pixels, self.max_frames)
+        return FrameOptions(
+            self.jpeg_quality, self.max_frame_pixels, self.max_frames, self.frame_format
+        )
 
 
 @dataclass
@@ -250,6 +254,7 @@ def add_video(session: Session, dataset: Dataset, frames: StoredFrames) -> Inges
         header_frames=decoded.header_frames,
         sha256=decoded.sha256,
         storage_key=frames.key,
+        frame_format=decoded.frame_format,
     )
     session.add(video)
     session.flush()
@@ -271,12 +276,12 @@ def frame_path(store: MediaStore, video: Video, t: int) -> Path:
             f"frame {t} is out of range: video {video.id} has frames 0 to {video.num_frames - 1}",
             code="frame_out_of_range",
         )
-    return store.frame_path(video.storage_key, t)
+    return store.frame_path(video.storage_key, t, video.frame_format)
 
 
 def thumbnail_path(store: MediaStore, video: Video) -> Path:
     path = store.thumbnail_path(video.storage_key)
-    return path if path.exists() else store.frame_path(video.storage_key, 0)
+    return path if path.exists() else store.frame_path(video.storage_key, 0, video.frame_format)
 
 
 def ensure_can_view(

@@ -7,6 +7,9 @@ import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
+FRAME_SUFFIX = {"jpeg": ".jpg", "png": ".png"}
+FRAME_MEDIA_TYPE = {"jpeg": "image/jpeg", "png": "image/png"}
+
 
 @dataclass(frozen=True)
 class MediaStore:
@@ -15,8 +18,9 @@ class MediaStore:
     def video_dir(self, storage_key: str) -> Path:
         return self.root / "videos" / storage_key
 
-    def frame_path(self, storage_key: str, t: int) -> Path:
-        return self.video_dir(storage_key) / "frames" / f"{t}.jpg"
+    def frame_path(self, storage_key: str, t: int, frame_format: str) -> Path:
+        """Frame t of the video stored under ``storage_key`` in its ``frame_format``."""
+        return self.video_dir(storage_key) / "frames" / f"{t}{FRAME_SUFFIX[frame_format]}"
 
     def mask_dir(self, storage_key: str) -> Path:
         return self.video_dir(storage_key) / "masks"

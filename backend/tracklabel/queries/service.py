@@ -46,7 +46,9 @@ class SamplingOutcome:
 
 
 def read_frame_rgb(store: MediaStore, video: Video, t: int) -> np.ndarray:
-    bgr = cv2.imread(str(store.frame_path(video.storage_key, t)), cv2.IMREAD_COLOR)
+    bgr = cv2.imread(
+        str(store.frame_path(video.storage_key, t, video.frame_format)), cv2.IMREAD_COLOR
+    )
     if bgr is None:
         raise NotFound(f"frame {t} of video {video.id} is missing from the media directory")
     return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
