@@ -946,8 +946,9 @@ export interface paths {
         };
         /**
          * Get Frame
-         * @description Frame t as JPEG. Frames are fetched many times a second while stepping: one thread hop,
-         *     one query (the session, the video and the worker's access), the file read in that thread.
+         * @description Frame t as stored: JPEG, or PNG for a video stored losslessly. Frames are fetched many
+         *     times a second while stepping: one thread hop, one query (the session, the video and the
+         *     worker's access), the file read in that thread.
          */
         get: operations["get_frame_api_videos__video_id__frames__t__get"];
         put?: never;
@@ -4863,6 +4864,7 @@ export interface operations {
                 };
                 content: {
                     "image/jpeg": unknown;
+                    "image/png": unknown;
                 };
             };
             /** @description not modified */
