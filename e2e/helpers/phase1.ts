@@ -3,7 +3,7 @@ import { mkdtempSync, readFileSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
-import { expect, type APIRequestContext } from "@playwright/test";
+import { expect, type APIRequestContext, type Page } from "@playwright/test";
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const python = path.join(here, "..", "..", ".venv", "bin", "python");
@@ -190,4 +190,62 @@ export function videoToClient(t: ShownTransform, p: { x: number; y: number }): {
   const cx = p.x * t.scale + t.offsetX;
   const cy = p.y * t.scale + t.offsetY;
   return { x: t.rect.left + cx * (t.rect.width / t.store.width), y: t.rect.top + cy * (t.rect.height / t.store.height) };
+}
+
+export async function shown(page: Page, which: "current" | "reference"): Promise<ShownTransform> {
+  return page.locator(`canvas.pair-${which}-canvas`).evaluate((el) => {
+    const c = el as HTMLCanvasElement;
+    const r = c.getBoundingClientRect();
+    const d = c.dataset;
+    return {
+      rect: { left: r.left, top: r.top, width: r.width, height: r.height },
+      store: { width: c.width, height: c.height },
+      scale: Number(d.scale),
+      offsetX: Number(d.offsetX),
+      offsetY: Number(d.offsetY),
+      zoom: Number(d.zoom),
+      frame: d.frame === undefined ? null : Number(d.frame),
+    };
+  });
+}
+
+export interface Click {
+  frame: number;
+  /** Continuous video point under the mouse, from the displayed transform. */
+  under: { x: number; y: number };
+  zoom: number;
+  scale: number;
+}
+
+const inside = (t: ShownTransform, c: { x: number; y: number }, margin: number) =>
+  c.x > t.rect.left + margin && c.x < t.rect.left + t.rect.width - margin && c.y > t.rect.top + margin && c.y < t.rect.top + t.rect.height - margin;
+
+/** When zoomed in and the point has moved out of view, drag the image so it is in view again. */
+export async function bringIntoView(page: Page, target: { x: number; y: number }) {
+  const t = await shown(page, "current");
+  const c = videoToClient(t, target);
+  if (inside(t, c, 30)) return;
+  const mid = { x: t.rect.left + t.rect.width / 2, y: t.rect.top + t.rect.height / 2 };
+  await page.mouse.move(mid.x, mid.y);
+  await page.mouse.down();
+  await page.mouse.move(mid.x + (mid.x - c.x) / 2, mid.y + (mid.y - c.y) / 2, { steps: 4 });
+  await page.mouse.move(mid.x + (mid.x - c.x), mid.y + (mid.y - c.y), { steps: 4 });
+  await page.mouse.up();
+  expect(inside(await shown(page, "current"), videoToClient(await shown(page, "current"), target), 10)).toBe(true);
+}
+
+/** Click the video point `target` on the current frame, at a whole CSS pixel. */
+export async function clickVideoPoint(page: Page, target: { x: number; y: number }): Promise<Click> {
+  await bringIntoView(page, target);
+  const t = await shown(page, "current");
+  const c = videoToClient(t, target);
+  const client = {
+    x: Math.min(Math.max(Math.round(c.x), Math.ceil(t.rect.left) + 1), Math.floor(t.rect.left + t.rect.width) - 1),
+    y: Math.min(Math.max(Math.round(c.y), Math.ceil(t.rect.top) + 1), Math.floor(t.rect.top + t.rect.height) - 1),
+  };
+  await page.mouse.click(client.x, client.y);
+  const after = await shown(page, "current");
+  expect(after.frame).toBe(t.frame);
+  expect(after.scale).toBe(t.scale);
+  return { frame: t.frame ?? -1, under: clientToVideo(after, client), zoom: after.zoom, scale: after.scale };
 }

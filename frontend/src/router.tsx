@@ -15,6 +15,9 @@ const campaign = () => import("./pages/campaigns/CampaignPage").then((m) => ({ C
 const dataset = () => import("./pages/dataset/DatasetPage").then((m) => ({ Component: m.DatasetPage }));
 const accounts = () => import("./pages/accounts/AccountsPage").then((m) => ({ Component: m.AccountsPage }));
 const stats = () => import("./pages/dataset/StatsPage").then((m) => ({ Component: m.StatsPage }));
+const goldVideos = () => import("./pages/gold/GoldPage").then((m) => ({ Component: m.GoldPage }));
+const campaignQuality = () => import("./pages/gold/QualityRoutes").then((m) => ({ Component: m.CampaignQuality }));
+const datasetQuality = () => import("./pages/gold/QualityRoutes").then((m) => ({ Component: m.DatasetQuality }));
 
 export const routes = [
   { path: "/login", element: <LoginPage /> },
@@ -31,6 +34,9 @@ export const routes = [
       { path: "campaigns/:campaignId", lazy: campaign },
       { path: "datasets/:datasetId", lazy: dataset },
       { path: "datasets/:datasetId/stats", lazy: stats },
+      { path: "gold", lazy: goldVideos },
+      { path: "campaigns/:campaignId/quality", lazy: campaignQuality },
+      { path: "datasets/:datasetId/quality", lazy: datasetQuality },
       { path: "accounts", lazy: accounts },
       { path: "*", element: <NotFoundPage /> },
     ],

@@ -19,12 +19,17 @@ export interface Campaign {
   /** The campaign link to give to a crowd platform: http://host/c/<token>. */
   link: string;
   video_ids: number[];
+  /** The imported gold videos mixed in (each campaign labels its own copies). */
+  gold_video_ids: number[];
 }
 
 export interface CampaignCreated extends Campaign {
   tasks: number;
   tracks: number;
   skipped_tracks: number;
+  gold_tasks: number;
+  /** What could still let a worker tell the gold videos apart (size, fps, length). */
+  warnings: string[];
 }
 
 export interface CampaignCreate {
@@ -36,6 +41,7 @@ export interface CampaignCreate {
   redundancy: number;
   lease_seconds: number;
   gold_share: number;
+  gold_video_ids?: number[];
   completion_code?: string;
   redirect_url?: string;
 }
@@ -49,6 +55,8 @@ export interface VideoProgress {
   slots: number;
   slots_submitted: number;
   active_leases: number;
+  /** A campaign copy of a gold video. */
+  gold: boolean;
 }
 
 export interface WorkerProgress {
@@ -61,6 +69,11 @@ export interface WorkerProgress {
   active_leases: number;
   seconds_working: number;
   median_seconds_per_answer: number | null;
+  /** Accuracy on this campaign's gold segments: frames counted, % within 2 px, mean error (px). */
+  gold_frames: number;
+  gold_within_2: number | null;
+  gold_mean_error: number | null;
+  gold_visibility_accuracy: number | null;
 }
 
 export interface CampaignProgress {

@@ -7,6 +7,7 @@
 import type { components } from "./schema";
 import type * as campaigns from "./campaignsApi";
 import type * as datasets from "./datasetsApi";
+import type * as gold from "./goldApi";
 import type * as phase1 from "./phase1Api";
 import type * as queries from "./queriesApi";
 import type * as users from "./usersApi";
@@ -47,6 +48,9 @@ export const checks = [
   contract<Reads<S["SaveOut"], phase1.SaveOut>>(),
   contract<Reads<S["SubmitOut"], phase1.SubmitOut>>(),
   contract<Reads<S["CampaignOut"], campaigns.Campaign>>(),
+  contract<Reads<S["GoldVideoOut"], gold.GoldVideo>>(),
+  contract<Reads<S["GoldImportOut"], gold.GoldImportResult>>(),
+  contract<Reads<S["QualityOut"], gold.QualityReport>>(),
   contract<Reads<S["CampaignCreatedOut"], campaigns.CampaignCreated>>(),
   contract<Sends<campaigns.CampaignCreate, S["CampaignIn"]>>(),
   contract<Reads<S["ProgressOut"], campaigns.CampaignProgress>>(),

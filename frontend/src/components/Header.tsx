@@ -22,6 +22,7 @@ export function Header({ user }: { user: User | null }) {
             Datasets
           </NavLink>
           <NavLink to="/campaigns">Campaigns</NavLink>
+          <NavLink to="/gold">Gold</NavLink>
           <NavLink to="/accounts">Accounts</NavLink>
         </nav>
       )}

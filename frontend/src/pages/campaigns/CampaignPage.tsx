@@ -17,7 +17,7 @@ import { formatDuration, segmentLabel } from "./campaignFormat";
 import { CopyField, Meter, StatusBadge } from "./parts";
 
 interface CreatedState {
-  created?: { tasks: number; tracks: number; skipped: number };
+  created?: { tasks: number; tracks: number; skipped: number; goldTasks?: number; warnings?: string[] };
 }
 
 /** `/campaigns/:campaignId` — progress per video and per worker, links, payment sheet. */
@@ -54,6 +54,11 @@ function CampaignView({ campaign: c }: { campaign: Campaign }) {
           </p>
         </div>
         <div className="c-actions">
+          {c.gold_video_ids.length > 0 && (
+            <Link className="button" to={`/campaigns/${String(c.id)}/quality`}>
+              Gold quality
+            </Link>
+          )}
           <a className="button" href={campaignUrls.workersCsv(c.id)} download>
             Download payment sheet (CSV)
           </a>
@@ -95,7 +100,18 @@ function CampaignView({ campaign: c }: { campaign: Campaign }) {
         <div className="notice notice-success" role="status">
           Campaign created: {created.tasks} {created.tasks === 1 ? "segment" : "segments"} over {created.tracks}{" "}
           {created.tracks === 1 ? "track" : "tracks"}
-          {created.skipped > 0 ? ` (${String(created.skipped)} skipped: nothing to label)` : ""}.
+          {created.skipped > 0 ? ` (${String(created.skipped)} skipped: nothing to label)` : ""}
+          {created.goldTasks ? `, and ${String(created.goldTasks)} gold segments mixed in` : ""}.
+        </div>
+      )}
+      {created?.warnings && created.warnings.length > 0 && (
+        <div className="notice notice-warning" role="alert">
+          Workers could tell gold apart:
+          <ul className="warnings" aria-label="Gold warnings">
+            {created.warnings.map((w) => (
+              <li key={w}>{w}</li>
+            ))}
+          </ul>
         </div>
       )}
 
@@ -206,6 +222,7 @@ function ProgressTables({ progress }: { progress: CampaignProgress }) {
               <tr key={v.video_id}>
                 <th scope="row">
                   <Link to={`/videos/${String(v.video_id)}`}>{v.name}</Link>
+                  {v.gold && <span className="c-status c-status-gold"> gold</span>}
                 </th>
                 <td>
                   <Meter value={v.tracks_done} max={v.tracks} label={`Tracks done in ${v.name}`} />
@@ -236,6 +253,8 @@ function ProgressTables({ progress }: { progress: CampaignProgress }) {
                 <th scope="col" className="num">Active leases</th>
                 <th scope="col" className="num">Time working</th>
                 <th scope="col" className="num">Median per answer</th>
+                <th scope="col" className="num">Gold: within 2 px</th>
+                <th scope="col" className="num">Gold: mean error</th>
               </tr>
             </thead>
             <tbody>
@@ -248,6 +267,8 @@ function ProgressTables({ progress }: { progress: CampaignProgress }) {
                   <td className="num">{w.active_leases}</td>
                   <td className="num">{formatDuration(w.seconds_working)}</td>
                   <td className="num">{w.median_seconds_per_answer === null ? "—" : `${w.median_seconds_per_answer.toFixed(1)} s`}</td>
+                  <td className="num">{w.gold_within_2 === null ? "—" : `${w.gold_within_2.toFixed(1)} %`}</td>
+                  <td className="num">{w.gold_mean_error === null ? "—" : `${w.gold_mean_error.toFixed(2)} px`}</td>
                 </tr>
               ))}
             </tbody>

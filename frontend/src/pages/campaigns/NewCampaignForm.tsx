@@ -1,6 +1,7 @@
 import { useState, type SubmitEvent } from "react";
 import { useNavigate } from "react-router";
 import { useCreateCampaign } from "../../api/campaignQueries";
+import { useGoldVideos } from "../../api/goldQueries";
 import type { CampaignCreate } from "../../api/campaignsApi";
 import { useDatasetVideos, useDatasets } from "../../api/queries";
 import type { Dataset } from "../../api/types";
@@ -8,9 +9,12 @@ import { ErrorNotice } from "../../components/ErrorNotice";
 import { Spinner } from "../../components/Spinner";
 import { videoSummary } from "../../format";
 
-/** Create a campaign: name, the videos (from every dataset), segments, k, lease, gold share. */
+/** Create a campaign: name, the videos (from every dataset), segments, k, lease, gold share and
+ * the gold videos mixed in at that share. */
 export function NewCampaignForm() {
   const datasets = useDatasets();
+  const gold = useGoldVideos();
+  const [goldIds, setGoldIds] = useState<Set<number>>(new Set());
   const create = useCreateCampaign();
   const navigate = useNavigate();
   const [name, setName] = useState("");
@@ -21,6 +25,8 @@ export function NewCampaignForm() {
   const [goldPercent, setGoldPercent] = useState("0");
   const [code, setCode] = useState("");
   const [redirect, setRedirect] = useState("");
+
+  const goldDatasets = new Set((gold.data ?? []).map((g) => g.dataset_id));
 
   const toggle = (id: number, on: boolean) => {
     setVideoIds((prev) => {
@@ -41,13 +47,16 @@ export function NewCampaignForm() {
       redundancy: Number(redundancy),
       lease_seconds: Math.round(Number(leaseMinutes) * 60),
       gold_share: Number(goldPercent) / 100,
+      gold_video_ids: [...goldIds],
       ...(code.trim() ? { completion_code: code.trim() } : {}),
       ...(redirect.trim() ? { redirect_url: redirect.trim() } : {}),
     };
     create.mutate(body, {
       onSuccess: (c) =>
         void navigate(`/campaigns/${String(c.id)}`, {
-          state: { created: { tasks: c.tasks, tracks: c.tracks, skipped: c.skipped_tracks } },
+          state: {
+            created: { tasks: c.tasks, tracks: c.tracks, skipped: c.skipped_tracks, goldTasks: c.gold_tasks, warnings: c.warnings },
+          },
         }),
     });
   };
@@ -65,9 +74,11 @@ export function NewCampaignForm() {
         {datasets.isPending && <Spinner label="Loading datasets" />}
         {datasets.isError && <ErrorNotice error={datasets.error} />}
         {datasets.data?.length === 0 && <p className="muted small">No datasets yet: ingest videos first.</p>}
-        {datasets.data?.map((d) => (
-          <DatasetVideos key={d.id} dataset={d} selected={videoIds} onToggle={toggle} />
-        ))}
+        {datasets.data
+          ?.filter((d) => !goldDatasets.has(Number(d.id)))
+          .map((d) => (
+            <DatasetVideos key={d.id} dataset={d} selected={videoIds} onToggle={toggle} />
+          ))}
       </fieldset>
 
       <div className="c-form-grid">
@@ -92,6 +103,36 @@ export function NewCampaignForm() {
           <span className="c-hint">synthetic videos mixed in</span>
         </label>
       </div>
+      {(gold.data?.length ?? 0) > 0 && (
+        <fieldset className="video-picker">
+          <legend className="field-label">Gold videos (mixed in at the gold share)</legend>
+          <div className="video-picker-dataset">
+          <ul>
+            {gold.data?.map((g) => (
+              <li key={g.video_id}>
+                <label>
+                  <input
+                    type="checkbox"
+                    checked={goldIds.has(g.video_id)}
+                    onChange={(e) => {
+                      const on = e.target.checked;
+                      setGoldIds((prev) => {
+                        const next = new Set(prev);
+                        if (on) next.add(g.video_id);
+                        else next.delete(g.video_id);
+                        return next;
+                      });
+                      if (create.isError) create.reset();
+                    }}
+                  />
+                  {g.name} <span className="muted small">{g.dataset_name} · {videoSummary(g)} · {g.tracks} tracks</span>
+                </label>
+              </li>
+            ))}
+          </ul>
+          </div>
+        </fieldset>
+      )}
       <label className="field">
         <span>Completion code (optional)</span>
         <input value={code} onChange={(e) => setCode(e.target.value)} maxLength={64} placeholder="generated when empty" />
