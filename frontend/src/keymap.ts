@@ -10,6 +10,8 @@
 export interface Shortcut {
   keys: readonly string[];
   description: string;
+  /** A mouse gesture that does the same, shown beside the keys ("Click", "Drag"). */
+  pointer?: string;
 }
 
 export const keymap = {
@@ -29,6 +31,24 @@ export const keymap = {
   "phase1:zoom-out": { keys: ["-"], description: "Zoom out" },
   "phase1:zoom-reset": { keys: ["0"], description: "Show the whole frame" },
   "phase1:loupe": { keys: ["l"], description: "Magnifier on / off" },
+  "refine:play": { keys: [" "], description: "Play / pause at the video's frame rate" },
+  "refine:place": { keys: [], pointer: "Click", description: "Put the point here (and mark it visible)" },
+  "refine:pan": { keys: [], pointer: "Drag", description: "Move the zoomed frame (wheel: zoom at the pointer)" },
+  "refine:nudge-left": { keys: ["ArrowLeft"], description: "Move the point 1 video pixel left" },
+  "refine:nudge-right": { keys: ["ArrowRight"], description: "Move the point 1 video pixel right" },
+  "refine:nudge-up": { keys: ["ArrowUp"], description: "Move the point 1 video pixel up" },
+  "refine:nudge-down": { keys: ["ArrowDown"], description: "Move the point 1 video pixel down" },
+  "refine:nudge-left-5": { keys: ["shift+ArrowLeft"], description: "Move the point 5 video pixels left" },
+  "refine:nudge-right-5": { keys: ["shift+ArrowRight"], description: "Move the point 5 video pixels right" },
+  "refine:nudge-up-5": { keys: ["shift+ArrowUp"], description: "Move the point 5 video pixels up" },
+  "refine:nudge-down-5": { keys: ["shift+ArrowDown"], description: "Move the point 5 video pixels down" },
+  "refine:toggle-hidden": { keys: ["h"], description: "Hidden / visible in this frame" },
+  "refine:undo": { keys: ["ctrl+z", "meta+z"], description: "Undo" },
+  "refine:redo": { keys: ["ctrl+shift+z", "meta+shift+z", "ctrl+y"], description: "Redo" },
+  "refine:loupe": { keys: ["z"], description: "Magnifier around the point on / off" },
+  "refine:zoom-in": { keys: ["+", "="], description: "Zoom in (or scroll on the frame)" },
+  "refine:zoom-out": { keys: ["-"], description: "Zoom out" },
+  "refine:zoom-reset": { keys: ["0"], description: "Fit the whole frame" },
   "app:help": { keys: ["?"], description: "Show / hide keyboard shortcuts" },
   "app:close": { keys: ["Escape"], description: "Close dialog" },
 } as const satisfies Record<string, Shortcut>;
@@ -40,6 +60,7 @@ export type Handlers = Partial<Record<ActionId, (event: KeyboardEvent) => void>>
 export const NAMESPACE_TITLES: Record<string, string> = {
   video: "Video",
   phase1: "Labelling",
+  refine: "Refining the track",
   queries: "Query points (admin)",
   app: "General",
 };
@@ -88,9 +109,18 @@ export function matches(event: KeyLike, spec: string): boolean {
   return symbol || event.shiftKey === combo.shift;
 }
 
-/** The action bound to this key event, if any. */
-export function actionFor<M extends Keymap>(event: KeyLike, map: M): keyof M | undefined {
+/**
+ * The action bound to this key event, if any. `only` narrows the search to the actions a page
+ * handles: different pages may give one key different actions (H is "hidden, next frame" in
+ * phase 1 and "toggle hidden" in the refiner's player).
+ */
+export function actionFor<M extends Keymap>(
+  event: KeyLike,
+  map: M,
+  only?: (id: keyof M) => boolean,
+): keyof M | undefined {
   for (const id of Object.keys(map) as (keyof M & string)[]) {
+    if (only && !only(id)) continue;
     const shortcut = map[id];
     if (shortcut?.keys.some((k) => matches(event, k))) return id;
   }
@@ -123,9 +153,10 @@ export function bindKeymap<M extends Keymap>(
   const listener = (e: Event) => {
     const event = e as KeyboardEvent;
     if (event.defaultPrevented || event.isComposing || isTypingTarget(event.target)) return;
-    const id = actionFor(event, map);
+    const bound = handlers();
+    const id = actionFor(event, map, (a) => bound[a] !== undefined);
     if (id === undefined) return;
-    const handler = handlers()[id];
+    const handler = bound[id];
     if (!handler) return;
     event.preventDefault();
     handler(event);
@@ -160,7 +191,8 @@ export function formatKey(spec: string): string {
 /** "Next frame (D or .)", for button titles. */
 export function describeAction(id: ActionId): string {
   const s: Shortcut = keymap[id];
-  return `${s.description} (${s.keys.map(formatKey).join(" or ")})`;
+  const ways = [...(s.pointer ? [s.pointer] : []), ...s.keys.map(formatKey)];
+  return ways.length > 0 ? `${s.description} (${ways.join(" or ")})` : s.description;
 }
 
 /** Keymap entries grouped by namespace, in declaration order, for the help overlay. */

@@ -10,6 +10,7 @@ import type * as datasets from "./datasetsApi";
 import type * as gold from "./goldApi";
 import type * as phase1 from "./phase1Api";
 import type * as queries from "./queriesApi";
+import type * as refine from "./refineApi";
 import type * as users from "./usersApi";
 import type * as wire from "./types";
 
@@ -60,4 +61,19 @@ export const checks = [
   contract<Sends<users.StaffCreate, S["StaffIn"]>>(),
   contract<Sends<users.AccountPatch, S["AccountPatch"]>>(),
   contract<Reads<S["DatasetStatsOut"], datasets.DatasetStats>>(),
+  contract<Reads<S["RefineAssignmentOut"], refine.RefineAssignment>>(),
+  contract<Sends<refine.RevisionSave, S["RevisionIn"]>>(),
+  contract<Reads<S["SavedRevisionOut"], refine.SavedRevision>>(),
+  contract<Reads<S["RefineSubmitOut"], { revision_id: number; phase3_queued: boolean }>>(),
+  contract<Reads<S["RefinerHomeOut"], refine.RefinerHome>>(),
+  contract<Reads<S["QueueOut"], refine.RefineQueue>>(),
+  contract<Reads<S["QueueDetailOut"], refine.QueueDetail>>(),
+  contract<Sends<refine.QueueCreate, S["QueueIn"]>>(),
+  contract<Sends<refine.EnqueueBody, S["EnqueueIn"]>>(),
+  contract<Reads<S["VideoReviewOut"], refine.VideoReview>>(),
+  contract<Reads<S["HistoryOut"], refine.TrackHistory>>(),
+  contract<Reads<S["RevisionPointsOut"], refine.RevisionPoints>>(),
+  contract<Reads<S["CompareOut"], refine.Comparison>>(),
+  contract<Sends<refine.ReviewBody, S["ReviewIn"]>>(),
+  contract<Reads<S["ReviewEventOut"], refine.ReviewEvent>>(),
 ];

@@ -5,13 +5,16 @@ export class ApiError extends Error {
   readonly status: number;
   readonly code: string;
   readonly detail: string;
+  /** The whole JSON body, for errors that say more (a conflict's current head). */
+  readonly body: Readonly<Record<string, unknown>>;
 
-  constructor(status: number, code: string, detail: string) {
+  constructor(status: number, code: string, detail: string, body: Record<string, unknown> = {}) {
     super(detail);
     this.name = "ApiError";
     this.status = status;
     this.code = code;
     this.detail = detail;
+    this.body = body;
   }
 }
 
@@ -55,7 +58,7 @@ export function apiErrorFrom(status: number, bodyText: string): ApiError {
     parsed = undefined;
   }
   if (isErrorBody(parsed)) {
-    return new ApiError(status, parsed.error, parsed.detail);
+    return new ApiError(status, parsed.error, parsed.detail, parsed as unknown as Record<string, unknown>);
   }
   // FastAPI's default validation error: {"detail": [{"loc": [...], "msg": "..."}]}
   if (typeof parsed === "object" && parsed !== null) {

@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { FrameCache, isAbortError, prefetchOrder } from "./FrameCache";
+import { FrameCache, isAbortError, motionOrder, prefetchOrder, windowSplit } from "./FrameCache";
 
 interface FakeBitmap {
   index: number;
@@ -230,5 +230,53 @@ describe("FrameCache failures", () => {
     await new Promise((r) => setTimeout(r, 10));
     expect(calls).toBe(2);
     cache.dispose();
+  });
+});
+
+describe("motion-aware prefetching", () => {
+  it("reaches the next 5-frame stops first when stepping by 5", () => {
+    const order = motionOrder(10, { direction: 1, step: 5, playing: false }, 12, 4, 100);
+    expect(order.slice(0, 6)).toEqual([10, 15, 11, 9, 20, 12]);
+    expect(order).toContain(22);
+    expect(order).not.toContain(23);
+    expect(order).not.toContain(5);
+  });
+
+  it("leans backward when moving backward", () => {
+    expect(motionOrder(10, { direction: -1, step: 1, playing: false }, 3, 1, 100)).toEqual([10, 9, 11, 8, 7]);
+  });
+
+  it("keeps most of the window ahead, more so while playing", () => {
+    expect(windowSplit(20, { direction: 1, step: 1, playing: false })).toEqual({ ahead: 13, behind: 7 });
+    expect(windowSplit(20, { direction: 1, step: 1, playing: true })).toEqual({ ahead: 17, behind: 3 });
+  });
+
+  it("holds no more than its window and spares, whatever the motion", async () => {
+    const l = controllableLoader();
+    const cache = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, spare: 2, maxConcurrent: 50, release: l.release });
+    for (let t = 0; t < 120; t += 5) {
+      cache.setMotion({ direction: 1, step: 5, playing: false });
+      void cache.setCursor(t).catch(() => undefined);
+      await l.finish(...[...l.pending.keys()]);
+      expect(cache.cachedIndices.length).toBeLessThanOrEqual(cache.capacity);
+    }
+    cache.setMotion({ direction: -1, step: 1, playing: true });
+    void cache.setCursor(100).catch(() => undefined);
+    await l.finish(...[...l.pending.keys()]);
+    const kept = cache.cachedIndices;
+    expect(kept.length).toBeLessThanOrEqual(cache.capacity);
+    // Playing backward: the frames ahead (lower indices) are there.
+    expect(kept).toEqual(expect.arrayContaining([100, 99, 95, 92]));
+  });
+
+  it("aborts loads that fell out of the leaning window", () => {
+    const l = controllableLoader();
+    const cache = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, maxConcurrent: 50, release: l.release });
+    void cache.setCursor(50).catch(() => undefined);
+    expect(l.pending.has(57)).toBe(true);
+    cache.setMotion({ direction: -1, step: 1, playing: false });
+    void cache.setCursor(50).catch(() => undefined);
+    expect(l.pending.get(57)?.signal.aborted ?? true).toBe(true);
+    expect(l.pending.has(43)).toBe(true);
   });
 });

@@ -16,6 +16,11 @@ export interface FrameCacheOptions<B> {
   load: FrameLoader<B>;
   /** Frames kept and prefetched on each side of the cursor. */
   radius?: number;
+  /**
+   * Motion-aware mode (the refiner's player): `window` frames in all around the cursor, most of
+   * them ahead in the direction of motion (see setMotion); overrides `radius`.
+   */
+  window?: number;
   /** Extra frames outside the window kept in LRU order. */
   spare?: number;
   maxConcurrent?: number;
@@ -50,6 +55,46 @@ function defaultRelease(bitmap: unknown): void {
   }
 }
 
+export interface Motion {
+  /** +1 forward, -1 backward. */
+  direction: 1 | -1;
+  /** Frames per step (1, or 5 for Shift+D / Shift+A). */
+  step: number;
+  playing: boolean;
+}
+
+/** Frames kept ahead of and behind the cursor out of a window of `window` frames. */
+export function windowSplit(window: number, motion: Motion): { ahead: number; behind: number } {
+  const share = motion.playing ? 0.85 : 0.65;
+  const ahead = Math.max(1, Math.ceil(window * share));
+  return { ahead, behind: Math.max(1, window - ahead) };
+}
+
+/**
+ * Indices to prefetch for a cursor moving in `motion`: the cursor, then alternately the next
+ * step stops ahead (cursor + 5, + 10… when stepping by 5), the next frames ahead and the
+ * frames behind, each as far as the window reaches.
+ */
+export function motionOrder(cursor: number, motion: Motion, ahead: number, behind: number, numFrames: number): number[] {
+  const order: number[] = [];
+  const seen = new Set<number>();
+  const add = (i: number) => {
+    if (i >= 0 && i < numFrames && !seen.has(i)) {
+      seen.add(i);
+      order.push(i);
+    }
+  };
+  const d = motion.direction;
+  const step = Math.max(1, Math.trunc(motion.step));
+  add(cursor);
+  for (let k = 1; k <= Math.max(ahead, behind); k++) {
+    if (step > 1 && k * step <= ahead) add(cursor + d * k * step);
+    if (k <= ahead) add(cursor + d * k);
+    if (k <= behind) add(cursor - d * k);
+  }
+  return order;
+}
+
 /** Indices to prefetch around `cursor`, nearest first, forward before backward. */
 export function prefetchOrder(cursor: number, radius: number, numFrames: number): number[] {
   const order: number[] = [];
@@ -77,6 +122,10 @@ export class FrameCache<B = ImageBitmap> {
   private cursor = 0;
   private pinned: number | null = null;
   private disposed = false;
+  private readonly window: number | null;
+  private motion: Motion = { direction: 1, step: 1, playing: false };
+  private ahead: number;
+  private behind: number;
 
   constructor(options: FrameCacheOptions<B>) {
     this.numFrames = options.numFrames;
@@ -85,6 +134,28 @@ export class FrameCache<B = ImageBitmap> {
     this.spare = Math.max(0, options.spare ?? this.radius);
     this.maxConcurrent = Math.max(1, options.maxConcurrent ?? 4);
     this.release = options.release ?? defaultRelease;
+    this.window = options.window !== undefined ? Math.max(2, Math.trunc(options.window)) : null;
+    const split = this.window !== null ? windowSplit(this.window, this.motion) : { ahead: this.radius, behind: this.radius };
+    this.ahead = split.ahead;
+    this.behind = split.behind;
+  }
+
+  /**
+   * Say how the cursor is moving (motion-aware mode): the window leans that way and prefetching
+   * follows the step. Takes effect at the next setCursor().
+   */
+  setMotion(motion: Motion): void {
+    this.motion = { ...motion, step: Math.max(1, Math.trunc(motion.step)) };
+    if (this.window !== null) {
+      const split = windowSplit(this.window, this.motion);
+      this.ahead = split.ahead;
+      this.behind = split.behind;
+    }
+  }
+
+  /** Decoded frames the cache may hold at most (window, pinned frame and spares). */
+  get capacity(): number {
+    return this.ahead + this.behind + 1 + this.spare + 1;
   }
 
   /** The decoded frame if it is cached (marks it recently used). */
@@ -162,7 +233,8 @@ export class FrameCache<B = ImageBitmap> {
   }
 
   private inWindow(index: number): boolean {
-    return Math.abs(index - this.cursor) <= this.radius;
+    const d = (index - this.cursor) * this.motion.direction;
+    return d <= this.ahead && -d <= this.behind;
   }
 
   private start(index: number): Promise<B> {
@@ -199,7 +271,11 @@ export class FrameCache<B = ImageBitmap> {
   /** Start prefetches, nearest first, while there is a free slot. */
   private pump(): void {
     if (this.disposed) return;
-    for (const i of prefetchOrder(this.cursor, this.radius, this.numFrames)) {
+    const order =
+      this.window !== null
+        ? motionOrder(this.cursor, this.motion, this.ahead, this.behind, this.numFrames)
+        : prefetchOrder(this.cursor, this.radius, this.numFrames);
+    for (const i of order) {
       if (this.inFlight.size >= this.maxConcurrent) return;
       if (!this.frames.has(i) && !this.inFlight.has(i) && !this.failed.has(i)) void this.start(i);
     }

@@ -1,6 +1,8 @@
 import { FrameCache, imageBitmapLoader, isAbortError, type FrameLoader } from "./FrameCache";
 import { clampFrameIndex, clickAnswer, videoToCanvas, wheelZoomFactor, type Point, type Size } from "./geometry";
-import { drawAnswerMarker, drawBBox, drawLoupe, drawQueryArrow, loupePlacement } from "./marks";
+import { bindGestures, type GestureState } from "./gestures";
+import { drawAnswerMarker, drawLoupe, loupePlacement } from "./marks";
+import { ReferenceView } from "./ReferenceView";
 import { ZoomView } from "./ZoomView";
 
 /**
@@ -58,20 +60,17 @@ export interface PairViewEvents {
 
 type Listeners = { [K in keyof PairViewEvents]: Set<PairViewEvents[K]> };
 
-const DRAG_THRESHOLD_PX = 4;
 const LOUPE_DIAMETER_CSS = 150;
 /** Loupe pixels are at least this many CSS px wide. */
 const LOUPE_MIN_PIXEL_CSS = 11;
 
 export class PairView {
   private modeValue: PairMode = "label";
-  private readonly ref: ZoomView;
+  private readonly ref: ReferenceView;
   private readonly cur: ZoomView;
   private readonly overlay: HTMLCanvasElement;
   private readonly octx: CanvasRenderingContext2D | null;
   private readonly cache: FrameCache;
-  private readonly load: FrameLoader<ImageBitmap>;
-  private readonly refAbort = new AbortController();
   private readonly video: Size & { numFrames: number };
   private readonly query: PairQuery;
   private wanted = -1;
@@ -79,7 +78,7 @@ export class PairView {
   private waiting = false;
   private loupeOn = true;
   private pointer: Point | null = null;
-  private drag: { id: number; x: number; y: number; lastX: number; lastY: number; panning: boolean } | null = null;
+  private gestures: GestureState = { panning: false };
   private overlayFrame = 0;
   private disposed = false;
   private ready = false;
@@ -99,37 +98,34 @@ export class PairView {
     const size = { width: options.video.width, height: options.video.height };
     this.overlay = elements.overlay;
     this.octx = elements.overlay.getContext("2d");
-    // The resize callbacks also run inside the ZoomView constructors, before both views exist.
-    this.ref = new ZoomView(elements.reference, size, {
-      onResize: () => {
-        if (this.ready) this.ref.zoomOn(this.zoom, this.queryPoint);
-      },
-    });
     this.cur = new ZoomView(elements.current, size, {
       onResize: () => {
         if (this.ready) {
           this.syncOverlay();
-          this.ref.zoomOn(this.zoom, this.queryPoint);
+          this.ref.follow(this.zoom);
         }
       },
     });
-    this.ref.decorate = (ctx, vp, dpr) => {
-      if (this.query.bbox) drawBBox(ctx, this.query.bbox, vp, dpr);
-      drawQueryArrow(ctx, videoToCanvas(this.queryPoint, vp), this.ref.store, dpr);
-    };
     this.cur.decorate = (ctx, vp, dpr) => {
       const a = this.answer;
       if (a?.visible && a.x !== null && a.y !== null) drawAnswerMarker(ctx, videoToCanvas({ x: a.x, y: a.y }, vp), dpr);
     };
     const load = options.load ?? (options.frameUrl ? imageBitmapLoader(options.frameUrl) : undefined);
     if (!load) throw new Error("PairView needs `load` or `frameUrl`");
-    this.load = load;
+
     this.cache = new FrameCache({ numFrames: options.video.numFrames, load, radius: options.prefetchRadius });
-    this.ref.clear("Loading the reference frame…");
     this.cur.clear("Loading…");
+    this.ref = new ReferenceView(elements.reference, size, this.query, load, {
+      drawn: () => {
+        for (const l of this.listeners.referenceDrawn) l();
+      },
+      error: (f, err) => {
+        for (const l of this.listeners.error) l(f, err);
+      },
+    });
     this.ready = true;
     this.syncOverlay();
-    this.loadReference();
+    this.ref.follow(this.zoom);
     this.bindPointer(elements.current, elements.reference);
   }
 
@@ -236,32 +232,12 @@ export class PairView {
   dispose(): void {
     if (this.disposed) return;
     this.disposed = true;
-    this.refAbort.abort();
     for (const off of this.offs) off();
     cancelFrame(this.overlayFrame);
     this.cache.dispose();
     this.cur.dispose();
     this.ref.dispose();
     for (const set of Object.values(this.listeners) as Set<unknown>[]) set.clear();
-  }
-
-  private get queryPoint(): Point {
-    return { x: this.query.x, y: this.query.y };
-  }
-
-  private loadReference(): void {
-    this.load(this.query.frame, this.refAbort.signal).then(
-      (bitmap) => {
-        if (this.disposed) return;
-        this.ref.draw(bitmap, this.query.frame);
-        for (const l of this.listeners.referenceDrawn) l();
-      },
-      (err: unknown) => {
-        if (isAbortError(err) || this.disposed) return;
-        this.ref.clear("The reference frame could not be loaded.");
-        for (const l of this.listeners.error) l(this.query.frame, err);
-      },
-    );
   }
 
   private paint(bitmap: ImageBitmap, index: number): void {
@@ -279,73 +255,41 @@ export class PairView {
   }
 
   private zoomChanged(): void {
-    this.ref.zoomOn(this.zoom, this.queryPoint);
+    this.ref.follow(this.zoom);
     this.drawOverlay();
     for (const l of this.listeners.zoom) l(this.zoom);
   }
 
   private bindPointer(current: HTMLCanvasElement, reference: HTMLCanvasElement): void {
-    const listen = <K extends keyof HTMLElementEventMap>(
-      el: HTMLElement,
-      type: K,
-      fn: (e: HTMLElementEventMap[K]) => void,
-      opts?: AddEventListenerOptions,
-    ) => {
-      el.addEventListener(type, fn, opts);
-      this.offs.push(() => {
-        el.removeEventListener(type, fn, opts);
-      });
-    };
-    listen(current, "wheel", (e) => {
-      e.preventDefault();
-      this.cur.zoomAtClient({ x: e.clientX, y: e.clientY }, wheelZoomFactor(e.deltaY, e.deltaMode));
-      this.zoomChanged();
-    }, { passive: false });
-    listen(reference, "wheel", (e) => {
+    const cur = bindGestures(current, {
+      click: (at, timeStamp) => {
+        this.placeAt(at, timeStamp);
+      },
+      canPan: () => this.zoom > 1,
+      pan: (dx, dy) => {
+        this.cur.panClient(dx, dy);
+      },
+      panEnd: () => {
+        this.scheduleOverlay();
+      },
+      zoom: (at, factor) => {
+        this.cur.zoomAtClient(at, factor);
+        this.zoomChanged();
+      },
+      hover: (at) => {
+        this.pointer = at;
+        this.scheduleOverlay();
+      },
+    });
+    this.gestures = cur.state;
+    const onReferenceWheel = (e: WheelEvent) => {
       e.preventDefault();
       this.cur.zoomAtCentre(wheelZoomFactor(e.deltaY, e.deltaMode));
       this.zoomChanged();
-    }, { passive: false });
-    listen(current, "pointerdown", (e) => {
-      if (e.button !== 0) return;
-      this.drag = { id: e.pointerId, x: e.clientX, y: e.clientY, lastX: e.clientX, lastY: e.clientY, panning: false };
-      try {
-        current.setPointerCapture(e.pointerId);
-      } catch {
-        // synthetic events in tests have no active pointer
-      }
-    });
-    listen(current, "pointermove", (e) => {
-      this.pointer = { x: e.clientX, y: e.clientY };
-      const d = this.drag;
-      if (d?.id === e.pointerId) {
-        if (!d.panning && Math.hypot(e.clientX - d.x, e.clientY - d.y) > DRAG_THRESHOLD_PX && this.zoom > 1) {
-          d.panning = true;
-        }
-        if (d.panning) {
-          this.cur.panClient(e.clientX - d.lastX, e.clientY - d.lastY);
-          d.lastX = e.clientX;
-          d.lastY = e.clientY;
-        }
-      }
-      this.scheduleOverlay();
-    });
-    listen(current, "pointerup", (e) => {
-      const d = this.drag;
-      this.drag = null;
-      if (d?.id !== e.pointerId || d.panning) {
-        if (d?.panning) this.scheduleOverlay();
-        return;
-      }
-      if (Math.hypot(e.clientX - d.x, e.clientY - d.y) > DRAG_THRESHOLD_PX) return;
-      this.placeAt({ x: d.x, y: d.y }, e.timeStamp);
-    });
-    listen(current, "pointercancel", () => {
-      this.drag = null;
-    });
-    listen(current, "pointerleave", () => {
-      this.pointer = null;
-      this.scheduleOverlay();
+    };
+    reference.addEventListener("wheel", onReferenceWheel, { passive: false });
+    this.offs.push(cur.off, () => {
+      reference.removeEventListener("wheel", onReferenceWheel);
     });
   }
 
@@ -379,7 +323,7 @@ export class PairView {
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.clearRect(0, 0, this.overlay.width, this.overlay.height);
     const bitmap = this.cur.currentBitmap;
-    if (!this.loupeOn || !this.pointer || !bitmap || this.drag?.panning || this.modeValue !== "label") return;
+    if (!this.loupeOn || !this.pointer || !bitmap || this.gestures.panning || this.modeValue !== "label") return;
     const at = this.cur.clientToVideo(this.pointer);
     if (at.x < 0 || at.y < 0 || at.x >= this.video.width || at.y >= this.video.height) return;
     const dpr = this.cur.dpr;

@@ -39,6 +39,8 @@ export function HelpOverlay({
                 {g.items.map(({ id, shortcut }) => (
                   <tr key={id}>
                     <td className="shortcut-keys">
+                      {shortcut.pointer && <kbd className="shortcut-pointer">{shortcut.pointer}</kbd>}
+                      {shortcut.pointer && shortcut.keys.length > 0 && <span className="shortcut-or"> or </span>}
                       {shortcut.keys.map((k, i) => (
                         <span key={k}>
                           {i > 0 && <span className="shortcut-or"> or </span>}

@@ -1,6 +1,7 @@
 /**
- * The phase-1 outbox: answers not yet acknowledged by the server, persisted per assignment so
- * that they survive a reload, a crash or a lost connection (PRODUCT.md "Never lose work").
+ * The outbox: saves not yet acknowledged by the server, persisted per assignment so that they
+ * survive a reload, a crash or a lost connection (PRODUCT.md "Never lose work"). Phase 1 keeps
+ * the worker's answers in it; the refiner's player its pending track save (OutboxKind).
  *
  * Pure logic over a small storage interface (localStorage in the app, a Map in tests):
  *  - every answer gets a fresh idempotency key, so a resent request never stores twice;
@@ -18,11 +19,23 @@ export interface AnswerPayload {
   duration_ms?: number | null;
 }
 
-export interface OutboxEntry extends AnswerPayload {
-  /** Idempotency key sent with the answer (8–64 chars). */
-  key: string;
-  /** When the answer was made (ms since the epoch, client clock): newer local answers win. */
-  at: number;
+/**
+ * A pending payload with its idempotency key (8–64 chars, sent with it) and when it was made
+ * (ms since the epoch, client clock: newer local entries win).
+ */
+export type OutboxEntry<P = AnswerPayload> = P & { key: string; at: number };
+
+/**
+ * What an outbox holds: phase 1 keeps one answer per frame; the refiner's player keeps one
+ * pending save of the whole track. A newer payload in the same slot replaces the older one.
+ */
+export interface OutboxKind<P> {
+  prefix: string;
+  slotOf: (payload: P) => string | number;
+  /** Whether a stored value (from an older page) is a payload of this kind. */
+  isPayload: (value: unknown) => value is P;
+  /** The payload as stored (e.g. a hidden answer carries no position). */
+  normalise?: (payload: P) => P;
 }
 
 /** The part of the Web Storage API the outbox needs. */
@@ -48,45 +61,64 @@ export function newIdempotencyKey(): string {
   return Array.from(bytes, (b) => b.toString(16).padStart(2, "0")).join("");
 }
 
-function isEntry(v: unknown): v is OutboxEntry {
+function isAnswer(v: unknown): v is AnswerPayload {
   if (typeof v !== "object" || v === null) return false;
   const e = v as Record<string, unknown>;
   return (
-    typeof e.key === "string" &&
     typeof e.frame === "number" &&
     typeof e.visible === "boolean" &&
-    typeof e.at === "number" &&
     (e.x === null || typeof e.x === "number") &&
     (e.y === null || typeof e.y === "number")
   );
 }
+
+/** Phase 1: one answer per frame. */
+export const ANSWERS: OutboxKind<AnswerPayload> = {
+  prefix: OUTBOX_PREFIX,
+  slotOf: (a) => a.frame,
+  isPayload: isAnswer,
+  normalise: (a) => ({
+    frame: a.frame,
+    visible: a.visible,
+    x: a.visible ? a.x : null,
+    y: a.visible ? a.y : null,
+    duration_ms: a.duration_ms ?? null,
+  }),
+};
 
 export interface OutboxOptions {
   newKey?: () => string;
   now?: () => number;
 }
 
-export class Outbox {
+export class Outbox<P extends object = AnswerPayload> {
   readonly storageKey: string;
   private readonly storage: KeyValueStorage;
+  private readonly kind: OutboxKind<P>;
   private readonly newKey: () => string;
   private readonly now: () => number;
-  /** Latest unacknowledged answer per frame, in send order. */
-  private entries: OutboxEntry[];
+  /** Latest unacknowledged payload per slot, in send order. */
+  private entries: OutboxEntry<P>[];
   /** Keys of entries handed to a request that has not settled yet. */
   private readonly inFlight = new Set<string>();
   private readonly listeners = new Set<() => void>();
 
-  constructor(storage: KeyValueStorage, assignmentId: number | string, options: OutboxOptions = {}) {
+  constructor(
+    storage: KeyValueStorage,
+    assignmentId: number | string,
+    options: OutboxOptions = {},
+    kind: OutboxKind<P> = ANSWERS as unknown as OutboxKind<P>,
+  ) {
     this.storage = storage;
-    this.storageKey = outboxStorageKey(assignmentId);
+    this.kind = kind;
+    this.storageKey = `${kind.prefix}${String(assignmentId)}`;
     this.newKey = options.newKey ?? newIdempotencyKey;
     this.now = options.now ?? Date.now;
     this.entries = this.load();
   }
 
-  /** Unacknowledged answers (one per frame), in send order. */
-  get pending(): readonly OutboxEntry[] {
+  /** Unacknowledged payloads (one per slot), in send order. */
+  get pending(): readonly OutboxEntry<P>[] {
     return this.entries;
   }
 
@@ -110,28 +142,22 @@ export class Outbox {
     };
   }
 
-  /** Record an answer with a fresh idempotency key; it replaces any pending one for its frame. */
-  enqueue(answer: AnswerPayload): OutboxEntry {
-    const entry: OutboxEntry = {
-      frame: answer.frame,
-      visible: answer.visible,
-      x: answer.visible ? answer.x : null,
-      y: answer.visible ? answer.y : null,
-      duration_ms: answer.duration_ms ?? null,
-      key: this.newKey(),
-      at: this.now(),
-    };
-    // An older answer for this frame that is in flight stays in `inFlight` until its request
+  /** Record a payload with a fresh idempotency key; it replaces any pending one of its slot. */
+  enqueue(payload: P): OutboxEntry<P> {
+    const stored = this.kind.normalise ? this.kind.normalise(payload) : payload;
+    const entry: OutboxEntry<P> = { ...stored, key: this.newKey(), at: this.now() };
+    const slot = this.kind.slotOf(entry);
+    // An older payload of this slot that is in flight stays in `inFlight` until its request
     // settles; it is no longer ours to resend.
-    this.entries = this.entries.filter((e) => e.frame !== entry.frame);
+    this.entries = this.entries.filter((e) => this.kind.slotOf(e) !== slot);
     this.entries.push(entry);
     this.changed();
     return entry;
   }
 
   /** Up to `max` entries that are not in flight, oldest first, now marked in flight. */
-  take(max: number): OutboxEntry[] {
-    const batch: OutboxEntry[] = [];
+  take(max: number): OutboxEntry<P>[] {
+    const batch: OutboxEntry<P>[] = [];
     for (const e of this.entries) {
       if (batch.length >= max) break;
       if (this.inFlight.has(e.key)) continue;
@@ -169,7 +195,7 @@ export class Outbox {
     this.changed();
   }
 
-  private load(): OutboxEntry[] {
+  private load(): OutboxEntry<P>[] {
     let raw: string | null;
     try {
       raw = this.storage.getItem(this.storageKey);
@@ -180,16 +206,24 @@ export class Outbox {
     try {
       const parsed: unknown = JSON.parse(raw);
       if (!Array.isArray(parsed)) return [];
-      // Keep only the last entry per frame, in case an older build stored more.
-      const byFrame = new Map<number, OutboxEntry>();
-      for (const e of parsed.filter(isEntry)) {
-        byFrame.delete(e.frame);
-        byFrame.set(e.frame, e);
+      // Keep only the last entry per slot, in case an older build stored more.
+      const bySlot = new Map<string | number, OutboxEntry<P>>();
+      for (const e of parsed) {
+        if (!this.isEntry(e)) continue;
+        const slot = this.kind.slotOf(e);
+        bySlot.delete(slot);
+        bySlot.set(slot, e);
       }
-      return [...byFrame.values()];
+      return [...bySlot.values()];
     } catch {
       return [];
     }
+  }
+
+  private isEntry(v: unknown): v is OutboxEntry<P> {
+    if (!this.kind.isPayload(v)) return false;
+    const e = v as Record<string, unknown>;
+    return typeof e.key === "string" && typeof e.at === "number";
   }
 
   private changed(): void {

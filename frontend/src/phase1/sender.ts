@@ -32,9 +32,9 @@ export interface Timers {
   clearInterval(handle: unknown): void;
 }
 
-export interface SenderOptions {
-  outbox: Outbox;
-  send: (batch: OutboxEntry[]) => Promise<SendResult>;
+export interface SenderOptions<P extends object = AnswerPayload> {
+  outbox: Outbox<P>;
+  send: (batch: OutboxEntry<P>[]) => Promise<SendResult>;
   classify: (error: unknown) => Failure;
   onStatus?: (status: SaveStatus) => void;
   onLeaseInactive?: () => void;
@@ -45,6 +45,11 @@ export interface SenderOptions {
   /** Safety-net flush interval. */
   periodMs?: number;
   backoffMs?: (attempt: number) => number;
+  /**
+   * Send an enqueued payload at most this long after it was made instead of at once, so that
+   * payloads made meanwhile replace it (the refiner's autosave; 0: send at once, phase 1).
+   */
+  coalesceMs?: number;
 }
 
 export const defaultBackoff = (attempt: number): number => Math.min(15_000, 500 * 2 ** attempt);
@@ -60,8 +65,9 @@ const realTimers: Timers = {
   },
 };
 
-export class OutboxSender {
-  private readonly o: Required<Omit<SenderOptions, "onStatus" | "onLeaseInactive">> & Pick<SenderOptions, "onStatus">;
+export class OutboxSender<P extends object = AnswerPayload> {
+  private readonly o: Required<Omit<SenderOptions<P>, "onStatus" | "onLeaseInactive">> & Pick<SenderOptions<P>, "onStatus">;
+  private coalesceTimer: unknown = null;
   private leaseInactive: (() => void) | undefined;
   private running: Promise<void> | null = null;
   private again = false;
@@ -76,12 +82,13 @@ export class OutboxSender {
   private last: SaveStatus | null = null;
   private readonly listeners = new Set<(s: SaveStatus) => void>();
 
-  constructor(options: SenderOptions) {
+  constructor(options: SenderOptions<P>) {
     this.o = {
       ...options,
       batchSize: options.batchSize ?? 100,
       periodMs: options.periodMs ?? 5_000,
       backoffMs: options.backoffMs ?? defaultBackoff,
+      coalesceMs: options.coalesceMs ?? 0,
       isOnline: options.isOnline ?? (() => true),
       timers: options.timers ?? realTimers,
     };
@@ -124,16 +131,33 @@ export class OutboxSender {
     void this.flush();
   }
 
+  /** Send again after a stop (e.g. once the refiner resolved a conflict). */
+  resume(): void {
+    this.stopped = false;
+    this.error = null;
+    this.attempt = 0;
+    this.clearRetry();
+    this.emit();
+    void this.flush();
+  }
+
   /** The browser went offline: say so at once (sending would fail anyway). */
   wentOffline(): void {
     if (!this.o.outbox.isEmpty) this.offline = true;
     this.emit();
   }
 
-  /** Record an answer and send it at once. */
-  enqueue(answer: AnswerPayload): OutboxEntry {
-    const entry = this.o.outbox.enqueue(answer);
-    void this.flush();
+  /** Record a payload and send it at once (or within `coalesceMs`). */
+  enqueue(payload: P): OutboxEntry<P> {
+    const entry = this.o.outbox.enqueue(payload);
+    if (this.o.coalesceMs <= 0) {
+      void this.flush();
+    } else if (this.coalesceTimer === null) {
+      this.coalesceTimer = this.o.timers.setTimeout(() => {
+        this.coalesceTimer = null;
+        void this.flush();
+      }, this.o.coalesceMs);
+    }
     return entry;
   }
 
@@ -176,6 +200,8 @@ export class OutboxSender {
   dispose(): void {
     this.disposed = true;
     this.clearRetry();
+    if (this.coalesceTimer !== null) this.o.timers.clearTimeout(this.coalesceTimer);
+    this.coalesceTimer = null;
     if (this.periodic !== null) this.o.timers.clearInterval(this.periodic);
     this.periodic = null;
     this.unsubscribe?.();

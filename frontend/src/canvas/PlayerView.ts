@@ -1,0 +1,500 @@
+import { DecoderPool } from "./decoderPool";
+import { FrameCache, isAbortError, type FrameLoader, type Motion } from "./FrameCache";
+import { clampFrameIndex, clickAnswer, videoToCanvas, type Point, type Size } from "./geometry";
+import { bindGestures, type GestureState } from "./gestures";
+import { drawBBox, drawLoupe, loupePlacement } from "./marks";
+import { playerProbe } from "./playerProbe";
+import { drawTrack, type DrawnTrack } from "./trackDraw";
+import { ZoomView } from "./ZoomView";
+
+/**
+ * The refiner's player (and the review page's): one video frame at native resolution with
+ * zoom, pan and a loupe, the tracks drawn over it, frames prefetched around the cursor in the
+ * direction of motion and decoded off the main thread, and playback at the video's frame rate.
+ * Framework-free; React reaches it through components/PlayerCanvas.tsx.
+ *
+ * Memory: decoded frames are ImageBitmaps of W×H×4 bytes. The cache holds at most
+ * `capacity` of them (the window around the cursor, the frame on screen and a few spares):
+ * with the default budget of 256 MiB that is 30 frames at 1080p, whatever the video's length.
+ *
+ * The canvas tells tests and tools what it shows: `data-frame` (drawn), `data-wanted`,
+ * `data-playing`, `data-point-x/-y/-visible` (the selected track at the drawn frame),
+ * `data-cached` (frames decoded), and ZoomView's viewport attributes.
+ */
+
+export type PlayerMode = "edit" | "view";
+export type LoupeMode = "pointer" | "point";
+
+export interface PlayerQuery {
+  frame: number;
+  x: number;
+  y: number;
+  bbox: readonly number[] | null;
+}
+
+export interface PlayerViewOptions {
+  video: Size & { numFrames: number; fps: number };
+  frameUrl?: (t: number) => string;
+  load?: FrameLoader<ImageBitmap>;
+  /** Bytes of decoded frames to keep (default 256 MiB). */
+  budgetBytes?: number;
+  query?: PlayerQuery | null;
+  /** Frames on each side of the current one in a track's trail. */
+  trail?: number;
+}
+
+export interface PlayerEvents {
+  /** Frame `index` is on the canvas. */
+  drawn: (index: number) => void;
+  loading: (loading: boolean) => void;
+  error: (index: number, error: unknown) => void;
+  /** A click on the frame shown, at video point `point` (exact, sub-pixel). */
+  place: (frame: number, point: Point) => void;
+  zoom: (zoom: number) => void;
+  playing: (playing: boolean) => void;
+}
+
+type Listeners = { [K in keyof PlayerEvents]: Set<PlayerEvents[K]> };
+
+export const DEFAULT_BUDGET_BYTES = 256 * 1024 * 1024;
+const SPARE_FRAMES = 2;
+const LOUPE_DIAMETER_CSS = 170;
+const LOUPE_MIN_PIXEL_CSS = 12;
+
+export function framesForBudget(video: Size, budgetBytes: number): number {
+  const per = Math.max(1, video.width * video.height * 4);
+  // The window, plus the frame on screen and the spares.
+  return Math.max(4, Math.floor(budgetBytes / per) - SPARE_FRAMES - 1);
+}
+
+export class PlayerView {
+  readonly video: Size & { numFrames: number; fps: number };
+  private readonly view: ZoomView;
+  private readonly overlay: HTMLCanvasElement;
+  private readonly octx: CanvasRenderingContext2D | null;
+  private readonly cache: FrameCache;
+  private readonly pool: DecoderPool | null;
+  private readonly query: PlayerQuery | null;
+  private readonly trail: number;
+  private modeValue: PlayerMode = "edit";
+  private tracks: DrawnTrack[] = [];
+  private selected: number | null = null;
+  private showTracks = true;
+  private wanted = 0;
+  private waiting = false;
+  private motion: Motion = { direction: 1, step: 1, playing: false };
+  private loupeMode: LoupeMode = "pointer";
+  private loupeOn = true;
+  private pointer: Point | null = null;
+  private gestures: GestureState = { panning: false };
+  private overlayFrame = 0;
+  private play: { start: number; startFrame: number; direction: 1 | -1; raf: number; k: number } | null = null;
+  private playStats = { shown: 0, late: 0 };
+  private disposed = false;
+  private readonly listeners: Listeners = {
+    drawn: new Set(),
+    loading: new Set(),
+    error: new Set(),
+    place: new Set(),
+    zoom: new Set(),
+    playing: new Set(),
+  };
+  private readonly offs: (() => void)[] = [];
+
+  constructor(elements: { main: HTMLCanvasElement; overlay: HTMLCanvasElement }, options: PlayerViewOptions) {
+    this.video = options.video;
+    this.query = options.query ?? null;
+    this.trail = options.trail ?? 8;
+    const size = { width: options.video.width, height: options.video.height };
+    this.overlay = elements.overlay;
+    this.octx = elements.overlay.getContext("2d");
+    this.view = new ZoomView(elements.main, size, {
+      onResize: () => {
+        this.syncOverlay();
+      },
+    });
+    this.view.decorate = (ctx, vp, dpr) => {
+      const shown = this.view.frameIndex;
+      if (shown === null) return;
+      const q = this.query;
+      if (q?.bbox && shown === q.frame) drawBBox(ctx, q.bbox, vp, dpr);
+      if (!this.showTracks) return;
+      for (const track of this.tracks) {
+        if (track.id === this.selected) continue;
+        drawTrack(ctx, track, vp, { frame: shown, trail: Math.min(3, this.trail), selected: false, dpr });
+      }
+      const sel = this.selectedTrack();
+      if (sel) drawTrack(ctx, sel, vp, { frame: shown, trail: this.trail, selected: true, dpr });
+    };
+    let load = options.load;
+    if (!load) {
+      if (!options.frameUrl) throw new Error("PlayerView needs `load` or `frameUrl`");
+      this.pool = new DecoderPool(options.frameUrl, 2);
+      load = this.pool.load;
+    } else {
+      this.pool = null;
+    }
+    const frames = framesForBudget(size, options.budgetBytes ?? DEFAULT_BUDGET_BYTES);
+    this.cache = new FrameCache({
+      numFrames: options.video.numFrames,
+      load,
+      window: frames,
+      spare: SPARE_FRAMES,
+      maxConcurrent: 4,
+    });
+    this.view.canvas.dataset.capacity = String(this.cache.capacity);
+    this.syncOverlay();
+    const g = bindGestures(elements.main, {
+      click: (at) => {
+        this.placeAt(at);
+      },
+      canPan: () => this.view.zoomState.zoom > 1,
+      pan: (dx, dy) => {
+        this.view.panClient(dx, dy);
+        this.zoomChanged();
+      },
+      panEnd: () => {
+        this.scheduleOverlay();
+      },
+      zoom: (at, factor) => {
+        this.view.zoomAtClient(at, factor);
+        this.zoomChanged();
+      },
+      hover: (at) => {
+        this.pointer = at;
+        this.scheduleOverlay();
+      },
+    });
+    this.gestures = g.state;
+    this.offs.push(g.off);
+  }
+
+  on<K extends keyof PlayerEvents>(event: K, listener: PlayerEvents[K]): () => void {
+    this.listeners[event].add(listener);
+    return () => {
+      this.listeners[event].delete(listener);
+    };
+  }
+
+  get mode(): PlayerMode {
+    return this.modeValue;
+  }
+
+  setMode(mode: PlayerMode): void {
+    this.modeValue = mode;
+    this.view.canvas.dataset.mode = mode;
+    this.drawOverlay();
+  }
+
+  /** Frame on the canvas (null before the first one arrives). */
+  get shownFrame(): number | null {
+    return this.view.frameIndex;
+  }
+
+  get wantedFrame(): number {
+    return this.wanted;
+  }
+
+  get zoom(): number {
+    return this.view.zoomState.zoom;
+  }
+
+  get isPlaying(): boolean {
+    return this.play !== null;
+  }
+
+  /** Decoded frames held now, at most, and the bytes that bound means. */
+  get memory(): { cached: number; capacity: number; boundBytes: number } {
+    return {
+      cached: this.cache.cachedIndices.length,
+      capacity: this.cache.capacity,
+      boundBytes: this.cache.capacity * this.video.width * this.video.height * 4,
+    };
+  }
+
+  /** Playback so far: frames shown, and how many came later than their time. */
+  get playbackStats(): { shown: number; late: number } {
+    return { ...this.playStats };
+  }
+
+  /**
+   * Show frame t. A decoded frame is painted at once, in the same task as the key press;
+   * otherwise the previous frame stays up (clicks are ignored) until t arrives. `motion` says
+   * how the cursor moves, so prefetching looks that way.
+   */
+  show(t: number, motion?: Partial<Motion>): void {
+    const index = clampFrameIndex(t, this.video.numFrames);
+    if (motion) this.motion = { ...this.motion, ...motion };
+    this.cache.setMotion(this.motion);
+    this.wanted = index;
+    this.view.canvas.dataset.wanted = String(index);
+    const cached = this.cache.get(index);
+    if (cached) {
+      this.paint(cached, index);
+      void this.cache.setCursor(index).catch(() => undefined);
+      return;
+    }
+    this.setWaiting(true);
+    this.cache.setCursor(index).then(
+      (bitmap) => {
+        if (this.wanted === index && !this.disposed) this.paint(bitmap, index);
+      },
+      (err: unknown) => {
+        if (isAbortError(err) || this.wanted !== index || this.disposed) return;
+        this.setWaiting(false);
+        for (const l of this.listeners.error) l(index, err);
+      },
+    );
+  }
+
+  /** The tracks to draw (their arrays are read at every paint: call redraw() after changes). */
+  setTracks(tracks: DrawnTrack[], selected: number | null): void {
+    this.tracks = tracks;
+    this.selected = selected;
+    this.redraw();
+  }
+
+  setTracksVisible(visible: boolean): void {
+    this.showTracks = visible;
+    this.redraw();
+  }
+
+  redraw(): void {
+    this.view.redraw();
+    this.updatePointData();
+    this.drawOverlay();
+  }
+
+  zoomBy(factor: number): void {
+    const p = this.selectedPoint();
+    if (p && factor > 1) this.view.zoomOn(this.zoom * factor, p);
+    else this.view.zoomAtCentre(factor);
+    this.zoomChanged();
+  }
+
+  resetZoom(): void {
+    this.view.resetZoom();
+    this.zoomChanged();
+  }
+
+  /** Keep the selected point on screen (after a nudge while zoomed in). */
+  followPoint(): void {
+    const p = this.selectedPoint();
+    if (!p || this.zoom <= 1) return;
+    const c = videoToCanvas(p, this.view.viewport);
+    const margin = 0.12;
+    const { width, height } = this.view.store;
+    if (c.x < width * margin || c.x > width * (1 - margin) || c.y < height * margin || c.y > height * (1 - margin)) {
+      this.view.zoomOn(this.zoom, p);
+      this.zoomChanged();
+    }
+  }
+
+  /** The loupe follows the pointer, or sits on the selected point (Z). */
+  setLoupe(mode: LoupeMode, on = true): void {
+    this.loupeMode = mode;
+    this.loupeOn = on;
+    this.view.canvas.dataset.loupe = on ? mode : "off";
+    this.drawOverlay();
+  }
+
+  get loupe(): { mode: LoupeMode; on: boolean } {
+    return { mode: this.loupeMode, on: this.loupeOn };
+  }
+
+  /** Play from the current frame at the video's frame rate (never skipping a frame). */
+  startPlayback(direction: 1 | -1 = 1): void {
+    if (this.play) return;
+    const from = this.wanted;
+    if ((direction > 0 && from >= this.video.numFrames - 1) || (direction < 0 && from <= 0)) return;
+    this.motion = { direction, step: 1, playing: true };
+    this.cache.setMotion(this.motion);
+    void this.cache.setCursor(from).catch(() => undefined);
+    this.playStats = { shown: 0, late: 0 };
+    this.play = { start: performance.now(), startFrame: from, direction, raf: 0, k: 0 };
+    this.view.canvas.dataset.playing = "true";
+    for (const l of this.listeners.playing) l(true);
+    this.play.raf = requestAnimationFrame((now) => {
+      this.tick(now);
+    });
+  }
+
+  stopPlayback(): void {
+    const p = this.play;
+    if (!p) return;
+    cancelAnimationFrame(p.raf);
+    this.play = null;
+    this.motion = { ...this.motion, playing: false };
+    this.cache.setMotion(this.motion);
+    this.view.canvas.dataset.playing = "false";
+    for (const l of this.listeners.playing) l(false);
+  }
+
+  resize(): void {
+    this.view.resize();
+  }
+
+  dispose(): void {
+    if (this.disposed) return;
+    this.disposed = true;
+    this.stopPlayback();
+    for (const off of this.offs) off();
+    if (this.overlayFrame) cancelAnimationFrame(this.overlayFrame);
+    this.cache.dispose();
+    this.pool?.dispose();
+    this.view.dispose();
+    for (const set of Object.values(this.listeners) as Set<unknown>[]) set.clear();
+  }
+
+  private tick(now: number): void {
+    const p = this.play;
+    if (!p || this.disposed) return;
+    const period = 1000 / Math.max(1, this.video.fps);
+    const next = p.startFrame + p.direction * (p.k + 1);
+    if (next < 0 || next >= this.video.numFrames) {
+      this.stopPlayback();
+      return;
+    }
+    const due = p.start + (p.k + 1) * period;
+    if (now + 2 >= due) {
+      const bitmap = this.cache.get(next);
+      if (bitmap) {
+        p.k += 1;
+        this.wanted = next;
+        this.view.canvas.dataset.wanted = String(next);
+        this.paint(bitmap, next);
+        void this.cache.setCursor(next).catch(() => undefined);
+        this.playStats.shown += 1;
+        if (now > due + period) {
+          // Late (the frame was not decoded in time): count it and keep time from here, so one
+          // stall does not make every later frame late too.
+          this.playStats.late += 1;
+          p.start = now - p.k * period;
+        }
+      } else if (!this.cache.isLoading(next)) {
+        void this.cache.setCursor(next).catch(() => undefined);
+      }
+    }
+    p.raf = requestAnimationFrame((t) => {
+      this.tick(t);
+    });
+  }
+
+  private selectedTrack(): DrawnTrack | undefined {
+    return this.tracks.find((t) => t.id === this.selected);
+  }
+
+  private selectedPoint(): Point | null {
+    const sel = this.selectedTrack();
+    const t = this.view.frameIndex ?? this.wanted;
+    if (!sel) return null;
+    const x = sel.xs[t];
+    const y = sel.ys[t];
+    return x === undefined || y === undefined ? null : { x, y };
+  }
+
+  private paint(bitmap: ImageBitmap, index: number): void {
+    this.cache.pin(index);
+    this.view.draw(bitmap, index);
+    this.view.canvas.dataset.cached = String(this.cache.cachedIndices.length);
+    this.setWaiting(false);
+    this.updatePointData();
+    this.drawOverlay();
+    playerProbe()?.drawn(index);
+    for (const l of this.listeners.drawn) l(index);
+  }
+
+  private updatePointData(): void {
+    const d = this.view.canvas.dataset;
+    const sel = this.selectedTrack();
+    const t = this.view.frameIndex;
+    if (!sel || t === null) {
+      delete d.pointX;
+      delete d.pointY;
+      delete d.pointVisible;
+      return;
+    }
+    d.pointX = String(sel.xs[t]);
+    d.pointY = String(sel.ys[t]);
+    d.pointVisible = String(sel.vis[t] === 1);
+  }
+
+  private setWaiting(waiting: boolean): void {
+    if (this.waiting === waiting) return;
+    this.waiting = waiting;
+    this.view.canvas.dataset.loading = String(waiting);
+    for (const l of this.listeners.loading) l(waiting);
+  }
+
+  private zoomChanged(): void {
+    this.drawOverlay();
+    for (const l of this.listeners.zoom) l(this.zoom);
+  }
+
+  private placeAt(client: Point): void {
+    if (this.modeValue !== "edit" || this.view.frameIndex !== this.wanted || this.play) return;
+    const p = clickAnswer(this.view.clientToVideo(client), this.video);
+    if (!p) return;
+    for (const l of this.listeners.place) l(this.wanted, p);
+  }
+
+  private syncOverlay(): void {
+    const c = this.view.canvas;
+    if (this.overlay.width !== c.width || this.overlay.height !== c.height) {
+      this.overlay.width = c.width;
+      this.overlay.height = c.height;
+    }
+    this.drawOverlay();
+  }
+
+  private scheduleOverlay(): void {
+    if (this.overlayFrame) return;
+    this.overlayFrame = requestAnimationFrame(() => {
+      this.overlayFrame = 0;
+      this.drawOverlay();
+    });
+  }
+
+  private drawOverlay(): void {
+    const ctx = this.octx;
+    if (!ctx || this.disposed) return;
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.clearRect(0, 0, this.overlay.width, this.overlay.height);
+    const bitmap = this.view.currentBitmap;
+    if (!this.loupeOn || !bitmap || this.gestures.panning || this.play) return;
+    const dpr = this.view.dpr;
+    const vp = this.view.viewport;
+    const diameter = LOUPE_DIAMETER_CSS * dpr;
+    const point = this.selectedPoint();
+    let at: Point;
+    let centre: Point;
+    if (this.loupeMode === "point") {
+      if (!point) return;
+      at = point;
+      // In the corner away from the point, so it never hides what it magnifies.
+      const c = videoToCanvas(point, vp);
+      const { width, height } = this.view.store;
+      const m = 12 * dpr + diameter / 2;
+      centre = { x: c.x < width / 2 ? width - m : m, y: c.y < height / 2 ? height - m : m };
+    } else {
+      if (!this.pointer || this.modeValue !== "edit") return;
+      at = this.view.clientToVideo(this.pointer);
+      if (at.x < 0 || at.y < 0 || at.x >= this.video.width || at.y >= this.video.height) return;
+      centre = loupePlacement(this.view.clientToCanvas(this.pointer), diameter, this.view.store, 28 * dpr);
+    }
+    const sel = this.selectedTrack();
+    const t = this.view.frameIndex;
+    const visible = sel && t !== null && sel.vis[t] === 1;
+    drawLoupe(ctx, {
+      bitmap,
+      video: this.video,
+      at,
+      centre,
+      diameter,
+      viewScale: vp.scale,
+      loupeScale: Math.max(vp.scale * 3, LOUPE_MIN_PIXEL_CSS * dpr),
+      dpr,
+      answer: visible ? point : null,
+    });
+  }
+}
