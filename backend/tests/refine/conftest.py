@@ -50,6 +50,8 @@ def add_phase1(db: Database, track_id: int, xy: np.ndarray, visible: np.ndarray)
             meta={
                 "source": "phase1-consensus",
                 "spread_px": [1.0 * t for t in range(len(visible))],
+                "n_visible": [int(v) for v in visible],
+                "n_hidden": [int(not v) for v in visible],
             },
         )
         s.add(rev)

@@ -72,6 +72,7 @@ def test_next_gives_one_video_track_by_track_never_twice(
     assert a1["base_revision_id"] == refinable.phase1_ids[0] == a1["head_revision_id"]
     assert np.allclose(np.array(points_of(a1), np.float32), refinable.phase1[0])
     assert a1["phase1_spread"] == [float(t) for t in range(T)]
+    assert a1["phase1_answers"][2] == 1 and a1["phase1_answers"][3] == 1  # frame 3: hidden
     # Asking again resumes the same track; another refiner gets the next one.
     assert next_(alice, q)["id"] == a1["id"]
     b1 = next_(bob, q)

@@ -143,6 +143,8 @@ class RefineAssignmentOut(BaseModel):
     confirmed_frames: list[int]
     viewed: list[ViewedRange]
     phase1_spread: list[float | None] | None
+    # Phase-1 answers per frame (0: nobody answered it, "not labelled").
+    phase1_answers: list[int] | None
     review: ReviewNoteOut | None
     submitted: bool
     expires_at: dt.datetime
@@ -339,6 +341,7 @@ def _assignment_out(a: service.RefineAssignment) -> RefineAssignmentOut:
         **_provenance(a.head),
         viewed=mask_to_ranges(a.viewed),
         phase1_spread=a.phase1_spread,
+        phase1_answers=a.phase1_answers,
         review=ReviewNoteOut(**vars(a.review)) if a.review else None,
         submitted=a.submitted,
         expires_at=a.lease.expires_at,

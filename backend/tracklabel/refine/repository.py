@@ -203,16 +203,28 @@ def revisions_after(session: Session, track_id: int, after_id: int) -> list[Trac
     )
 
 
-def phase1_spread(session: Session, track_id: int) -> list[float | None] | None:
-    """The phase-1 consensus's spread per frame (None without a consensus revision)."""
-    meta = session.scalar(
-        select(TrackRevision.meta)
-        .where(TrackRevision.track_id == track_id, TrackRevision.phase == 1)
-        .order_by(TrackRevision.id.desc())
-        .limit(1)
+def phase1_consensus(
+    session: Session, track_id: int
+) -> tuple[list[float | None] | None, list[int] | None]:
+    """The phase-1 consensus's spread (px) and number of answers per frame, from its meta
+    (None for each without a consensus revision)."""
+    meta = (
+        session.scalar(
+            select(TrackRevision.meta)
+            .where(TrackRevision.track_id == track_id, TrackRevision.phase == 1)
+            .order_by(TrackRevision.id.desc())
+            .limit(1)
+        )
+        or {}
     )
-    spread = (meta or {}).get("spread_px")
-    return list(spread) if isinstance(spread, list) else None
+    spread = meta.get("spread_px")
+    vis, hid = meta.get("n_visible"), meta.get("n_hidden")
+    answers = (
+        [int(a) + int(b) for a, b in zip(vis, hid, strict=False)]
+        if isinstance(vis, list) and isinstance(hid, list)
+        else None
+    )
+    return (list(spread) if isinstance(spread, list) else None), answers
 
 
 def get_view(session: Session, lease_id: int) -> RefineView | None:

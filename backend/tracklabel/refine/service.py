@@ -283,6 +283,7 @@ class RefineAssignment(Parts):
     points: NDArray[np.float32]
     viewed: NDArray[np.bool_]
     phase1_spread: list[float | None] | None
+    phase1_answers: list[int] | None
     review: ReviewNote | None
 
     @property
@@ -325,6 +326,7 @@ def get_assignment(session: Session, lease_id: int, user: User) -> RefineAssignm
     if base is None or head is None:
         raise NotFound(f"track {p.track.id} has no revision to refine")
     view = repository.get_view(session, p.lease.id)
+    spread, answers = repository.phase1_consensus(session, p.track.id)
     return RefineAssignment(
         p.lease,
         p.task,
@@ -336,7 +338,8 @@ def get_assignment(session: Session, lease_id: int, user: User) -> RefineAssignm
         head=head,
         points=decode_points(head.points, head.num_frames),
         viewed=viewed.unpack(view.viewed if view else None, p.video.num_frames),
-        phase1_spread=repository.phase1_spread(session, p.track.id),
+        phase1_spread=spread,
+        phase1_answers=answers,
         review=_review_note(session, p.task),
     )
 

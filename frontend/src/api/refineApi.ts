@@ -42,6 +42,7 @@ export interface RefineAssignment {
   points: WirePoint[];
   viewed: ViewedRange[];
   phase1_spread: (number | null)[] | null;
+  phase1_answers: number[] | null;
   review: ReviewNote | null;
   submitted: boolean;
   expires_at: string;
