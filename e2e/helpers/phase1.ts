@@ -193,7 +193,12 @@ export function videoToClient(t: ShownTransform, p: { x: number; y: number }): {
 }
 
 export async function shown(page: Page, which: "current" | "reference"): Promise<ShownTransform> {
-  return page.locator(`canvas.pair-${which}-canvas`).evaluate((el) => {
+  return canvasTransform(page, `canvas.pair-${which}-canvas`);
+}
+
+/** The transform a frame canvas (phase 1's pair, the refiner's player) shows right now. */
+export async function canvasTransform(page: Page, selector: string): Promise<ShownTransform> {
+  return page.locator(selector).evaluate((el) => {
     const c = el as HTMLCanvasElement;
     const r = c.getBoundingClientRect();
     const d = c.dataset;

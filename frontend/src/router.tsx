@@ -14,6 +14,11 @@ const campaigns = () => import("./pages/campaigns/CampaignsPage").then((m) => ({
 const campaign = () => import("./pages/campaigns/CampaignPage").then((m) => ({ Component: m.CampaignPage }));
 const dataset = () => import("./pages/dataset/DatasetPage").then((m) => ({ Component: m.DatasetPage }));
 const accounts = () => import("./pages/accounts/AccountsPage").then((m) => ({ Component: m.AccountsPage }));
+const refineHome = () => import("./pages/refine/RefineHome").then((m) => ({ Component: m.RefineHome }));
+const player = () => import("./pages/refine/PlayerPage").then((m) => ({ Component: m.PlayerPage }));
+const queues = () => import("./pages/refine/QueuesPage").then((m) => ({ Component: m.QueuesPage }));
+const queue = () => import("./pages/refine/QueuePage").then((m) => ({ Component: m.QueuePage }));
+const review = () => import("./pages/review/VideoReviewPage").then((m) => ({ Component: m.VideoReviewPage }));
 const stats = () => import("./pages/dataset/StatsPage").then((m) => ({ Component: m.StatsPage }));
 const goldVideos = () => import("./pages/gold/GoldPage").then((m) => ({ Component: m.GoldPage }));
 const campaignQuality = () => import("./pages/gold/QualityRoutes").then((m) => ({ Component: m.CampaignQuality }));
@@ -25,6 +30,8 @@ export const routes = [
   // Crowd workers: campaign link, then the labelling page (its own layout, works offline).
   { path: "/c/:token", element: <CampaignEntryPage /> },
   { path: "/work/:campaignId", element: <WorkPage /> },
+  // Refiners: the player has its own full-window layout (and works offline once opened).
+  { path: "/refine/a/:leaseId", lazy: player },
   {
     element: <AppLayout />,
     children: [
@@ -32,6 +39,10 @@ export const routes = [
       { path: "videos/:videoId", lazy: video },
       { path: "campaigns", lazy: campaigns },
       { path: "campaigns/:campaignId", lazy: campaign },
+      { path: "refine", lazy: refineHome },
+      { path: "refine/queues", lazy: queues },
+      { path: "refine/queues/:queueId", lazy: queue },
+      { path: "videos/:videoId/review", lazy: review },
       { path: "datasets/:datasetId", lazy: dataset },
       { path: "datasets/:datasetId/stats", lazy: stats },
       { path: "gold", lazy: goldVideos },

@@ -209,6 +209,12 @@ export interface ReviewBody {
 
 const enc = (v: number | string) => encodeURIComponent(String(v));
 
+/** TanStack Query keys of the refinement admin pages. */
+export const queueKeys = {
+  all: ["refine", "queues"] as const,
+  one: (id: number) => ["refine", "queues", id] as const,
+};
+
 export const refineApi = {
   home: () => request<RefinerHome>("/api/refine/home"),
   /** The refiner's current track in the queue, else the next; undefined (204) when none is left. */

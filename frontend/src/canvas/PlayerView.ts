@@ -108,11 +108,14 @@ export class PlayerView {
     const size = { width: options.video.width, height: options.video.height };
     this.overlay = elements.overlay;
     this.octx = elements.overlay.getContext("2d");
+    // The resize callback also runs inside the ZoomView constructor, before `view` is set.
+    let ready = false;
     this.view = new ZoomView(elements.main, size, {
       onResize: () => {
-        this.syncOverlay();
+        if (ready) this.syncOverlay();
       },
     });
+    ready = true;
     this.view.decorate = (ctx, vp, dpr) => {
       const shown = this.view.frameIndex;
       if (shown === null) return;

@@ -19,6 +19,17 @@ export interface DrawnTrack {
   proposed?: ArrayLike<number>;
 }
 
+/** A track given as (x, y, visible) per frame, as arrays for drawing. */
+export function drawnTrack(id: number, colour: string, points: readonly (readonly [number, number, boolean])[]): DrawnTrack {
+  return {
+    id,
+    colour,
+    xs: Float64Array.from(points, (p) => p[0]),
+    ys: Float64Array.from(points, (p) => p[1]),
+    vis: Uint8Array.from(points, (p) => (p[2] ? 1 : 0)),
+  };
+}
+
 export const TRACK_COLOURS = [
   "#00e0ff", "#ff5ca8", "#ffd400", "#7dff6a", "#ff8a3d", "#b388ff", "#4dd0e1", "#f06292",
   "#aed581", "#ffb74d", "#9575cd", "#e57373",

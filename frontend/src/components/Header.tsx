@@ -22,8 +22,16 @@ export function Header({ user }: { user: User | null }) {
             Datasets
           </NavLink>
           <NavLink to="/campaigns">Campaigns</NavLink>
+          <NavLink to="/refine/queues">Refinement</NavLink>
           <NavLink to="/gold">Gold</NavLink>
           <NavLink to="/accounts">Accounts</NavLink>
+        </nav>
+      )}
+      {user?.role === "refiner" && (
+        <nav className="header-nav" aria-label="Main">
+          <NavLink to="/" end>
+            My work
+          </NavLink>
         </nav>
       )}
       {user && (

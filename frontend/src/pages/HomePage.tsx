@@ -1,9 +1,11 @@
 import { useCurrentSession } from "../hooks/useCurrentSession";
 import { AdminHome } from "./admin/AdminHome";
+import { RefineHome } from "./refine/RefineHome";
 
 export function HomePage() {
   const { user } = useCurrentSession();
   if (user.role === "admin") return <AdminHome />;
+  if (user.role === "refiner") return <RefineHome />;
   return (
     <div className="empty-state">
       <h1>Welcome, {user.display_name || user.username}</h1>

@@ -73,6 +73,9 @@ function VideoViewer({ video }: { video: Video }) {
           <p className="muted small">{videoSummary(video)}</p>
         </div>
         <div className="page-actions">
+          <Link className="button" to={`/videos/${String(video.id)}/review`}>
+            Review tracks
+          </Link>
           {tools.enabled && <ManageVideo video={video} />}
           <button type="button" className="button button-quiet" onClick={() => setHelp(true)} title="Keyboard shortcuts (?)">
             Shortcuts <kbd>?</kbd>
