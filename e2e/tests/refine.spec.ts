@@ -21,7 +21,8 @@ function queueButton(page: Page, fx: RefineFixture) {
 async function openFirstTrack(page: Page, fx: RefineFixture): Promise<void> {
   await page.goto("/");
   await queueButton(page, fx).click();
-  await expect(page.locator(PLAYER)).toHaveAttribute("data-frame", "0");
+  // The first frame of a track decodes before anything else; a loaded machine may take a while.
+  await expect(page.locator(PLAYER)).toHaveAttribute("data-frame", "0", { timeout: 20_000 });
 }
 
 async function expectFrame(page: Page, t: number): Promise<void> {

@@ -75,15 +75,27 @@ describe("actionFor (video navigation map)", () => {
     expect(actionFor(event, keymap)).toBe(id);
   });
 
-  it("binds no key to two actions", () => {
+  // The namespaces each page binds together: within a page no key may mean two things.
+  const PAGES = [
+    ["video", "queries", "app"], // the admin's video page
+    ["phase1", "app"], // the crowd worker's labelling page
+    ["video", "refine", "app"], // the refiner's player and the review page
+  ];
+  it.each(PAGES)("binds no key to two actions on one page (%s, …)", (...namespaces: string[]) => {
     const seen = new Map<string, string>();
     for (const [id, s] of Object.entries(keymap)) {
+      if (!namespaces.includes(id.split(":")[0] ?? "")) continue;
       for (const k of s.keys) {
         const norm = JSON.stringify(parseCombo(k));
         expect(seen.get(norm), `${k} of ${id}`).toBeUndefined();
         seen.set(norm, id);
       }
     }
+  });
+
+  it("every namespace is bound by some page", () => {
+    const bound = new Set(PAGES.flat());
+    for (const id of Object.keys(keymap)) expect(bound.has(id.split(":")[0] ?? ""), id).toBe(true);
   });
 });
 
@@ -128,6 +140,16 @@ describe("bindKeymap", () => {
     const e = press(document.body, "d");
     expect(next).toHaveBeenCalledTimes(1);
     expect(e.defaultPrevented).toBe(true);
+  });
+
+  it("gives a key shared by two pages to the action this page handles", () => {
+    const nudge = vi.fn();
+    unbind = bindKeymap(window, () => ({ "refine:nudge-left": nudge }), keymap);
+    // ArrowLeft is also phase 1's "previous frame", declared earlier in the map.
+    expect(press(document.body, "ArrowLeft").defaultPrevented).toBe(true);
+    expect(nudge).toHaveBeenCalledTimes(1);
+    press(document.body, "ArrowLeft", { shiftKey: true });
+    expect(nudge).toHaveBeenCalledTimes(1); // Shift+ArrowLeft is the 5 px nudge, not handled here
   });
 
   it("leaves unhandled keys alone", () => {

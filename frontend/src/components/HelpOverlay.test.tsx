@@ -11,7 +11,8 @@ describe("HelpOverlay", () => {
     render(<HelpOverlay onClose={vi.fn()} />);
     const dialog = screen.getByRole("dialog", { name: "Keyboard shortcuts" });
     for (const s of Object.values(keymap)) {
-      expect(within(dialog).getByText(s.description)).toBeTruthy();
+      // (Pages with their own namespaces may describe a shortcut alike, e.g. zooming.)
+      expect(within(dialog).getAllByText(s.description).length).toBeGreaterThan(0);
     }
     const video = within(dialog).getByRole("region", { name: "Video" });
     expect(within(video).getByText("Shift+D")).toBeTruthy();
