@@ -269,3 +269,19 @@ def test_without_gold_nothing_changes(
         json={"name": "plain", "video_ids": [gold_setup.real_video], "gold_share": share},
     )
     assert r.status_code == 201 and r.json()["gold_tasks"] == 0
+
+
+def test_tell_warnings_name_each_difference() -> None:
+    from tracklabel.gold.campaigns import tell_warnings
+
+    def video(name: str, w: int, h: int, fps: float, n: int, fmt: str) -> Video:
+        return Video(name=name, width=w, height=h, fps=fps, num_frames=n, frame_format=fmt)
+
+    real = [video("a", 854, 480, 30, 200, "jpeg"), video("b", 854, 480, 25, 90, "jpeg")]
+    assert tell_warnings(real, [video("ok", 854, 480, 30, 100, "jpeg")]) == []
+    [w] = tell_warnings(real, [video("movi", 256, 256, 12, 24, "png")])
+    assert "it is 256×256, the real videos 854×480" in w
+    assert "it plays at 12 fps, the real videos at 25–30" in w
+    assert "it has 24 frames, the real videos 90–200" in w
+    assert "its frames are served as png, the real videos' as jpeg" in w
+    assert tell_warnings([], [video("x", 1, 1, 1, 1, "jpeg")]) == []

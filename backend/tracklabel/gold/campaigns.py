@@ -62,6 +62,10 @@ def tell_warnings(real: Sequence[Video], gold: Sequence[Video]) -> list[str]:
             tells.append(f"it plays at {g.fps:g} fps, the real videos at {_span(fps)}")
         if not min(frames) <= g.num_frames <= max(frames):
             tells.append(f"it has {g.num_frames} frames, the real videos {_span(frames)}")
+        formats = {v.frame_format for v in real}
+        if g.frame_format not in formats:
+            shown = ", ".join(sorted(formats))
+            tells.append(f"its frames are served as {g.frame_format}, the real videos' as {shown}")
         if tells:
             out.append(
                 f"gold video {g.name!r}: {'; '.join(tells)} — a worker could tell it apart "
