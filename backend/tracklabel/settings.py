@@ -25,6 +25,8 @@ class Settings(BaseSettings):
     media_dir: Path | None = None
     secret_key: str = DEFAULT_SECRET
     max_upload_bytes: int = Field(default=2 * 1024**3, gt=0)
+    # Every other request body (JSON): api.limits.
+    max_json_bytes: int = Field(default=1024 * 1024, gt=0)
     jpeg_quality: int = Field(default=92, ge=10, le=100)
     # Frames Tracklabel encodes itself (decoded from a video, PNG frames, imported arrays):
     # "jpeg" at jpeg_quality, or "png" to keep their pixels exactly. JPEG frames (a folder or
@@ -36,7 +38,11 @@ class Settings(BaseSettings):
     max_frames: int = Field(default=DEFAULT_MAX_FRAMES, gt=0)
     session_days: int = Field(default=14, gt=0)
     frontend_dist: Path = REPO_ROOT / "frontend" / "dist"
-    cookie_secure: bool = False
+    # Unset: Secure cookies in production (served over HTTPS), plain HTTP cookies otherwise.
+    cookie_secure: bool | None = None
+    # Who may show the crowd workers' pages in a frame (MTurk shows an external HIT in one);
+    # every other page may not be framed at all. Space-separated CSP sources.
+    crowd_frame_ancestors: str = "https://worker.mturk.com https://workersandbox.mturk.com"
     # The server's log lines: one JSON object each (for log shippers), or plain text.
     log_format: Literal["json", "text"] = "json"
     # Threads for blocking request work. FastAPI also needs one to serialise a sync route's
@@ -67,6 +73,10 @@ class Settings(BaseSettings):
     def media_root(self) -> Path:
         assert self.media_dir is not None
         return self.media_dir
+
+    @property
+    def secure_cookies(self) -> bool:
+        return self.env == "production" if self.cookie_secure is None else self.cookie_secure
 
     @property
     def is_sqlite(self) -> bool:

@@ -55,11 +55,14 @@ def test_if_none_match_gives_304(admin_client: TestClient, tmp_path: Path) -> No
 
 def test_out_of_range_is_json_404(admin_client: TestClient, tmp_path: Path) -> None:
     v = _video(admin_client, tmp_path, frames=4)
-    for t in (4, 100, -1):
+    for t in (4, 100):
         r = admin_client.get(f"/api/videos/{v['id']}/frames/{t}")
         assert r.status_code == 404, t
         assert r.json()["error"] == "frame_out_of_range"
         assert "0 to 3" in r.json()["detail"]
+    # A negative index is no frame number at all: refused at the edge (api.params).
+    r = admin_client.get(f"/api/videos/{v['id']}/frames/-1")
+    assert r.status_code == 422 and r.json()["error"] == "invalid_request"
     assert admin_client.get("/api/videos/999/frames/0").status_code == 404
 
 

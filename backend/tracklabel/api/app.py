@@ -27,8 +27,10 @@ from tracklabel.api import (
     videos,
     workers,
 )
-from tracklabel.api.errors import install_error_handlers
+from tracklabel.api.errors import ERROR_RESPONSES, UnexpectedErrorMiddleware, install_error_handlers
 from tracklabel.api.frontend import install_frontend
+from tracklabel.api.headers import SecurityHeadersMiddleware
+from tracklabel.api.limits import BodyLimitMiddleware
 from tracklabel.api.observe import RequestMiddleware
 from tracklabel.db import Database
 from tracklabel.media.storage import MediaStore
@@ -75,7 +77,12 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
     settings.media_root.mkdir(parents=True, exist_ok=True)
     app.state.store = MediaStore(settings.media_root)
     install_error_handlers(app)
+    # Added innermost first: the request id and the security headers go on everything, 500s
+    # and 413s included.
+    app.add_middleware(BodyLimitMiddleware, settings=settings)
+    app.add_middleware(UnexpectedErrorMiddleware)
     app.add_middleware(RequestMiddleware)
+    app.add_middleware(SecurityHeadersMiddleware, settings=settings)
     # Routes are matched in order: the ones hit many times a second (answer saves, frames)
     # come first.
     for router in (
@@ -95,6 +102,6 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
         gold.router,
         quality.router,
     ):
-        app.include_router(router)
+        app.include_router(router, responses=ERROR_RESPONSES)
     install_frontend(app, settings.frontend_dist)
     return app

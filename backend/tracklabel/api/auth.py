@@ -23,7 +23,7 @@ def set_session_cookie(
         max_age=settings.session_days * 86400,
         httponly=True,
         samesite="lax",
-        secure=settings.cookie_secure,
+        secure=settings.secure_cookies,
         path="/",
     )
     return SessionOut(user=UserOut.model_validate(issued.user), csrf_token=issued.csrf_token)

@@ -10,6 +10,7 @@ from fastapi.responses import Response
 from pydantic import BaseModel, Field
 
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StoreDep
+from tracklabel.api.params import Count, Finite, Id
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import WorkerIn, WorkerOut
 from tracklabel.auth import service as auth_service
@@ -22,11 +23,11 @@ router = APIRouter(prefix="/api/campaigns", tags=["campaigns"], route_class=Tran
 
 class CampaignIn(BaseModel):
     name: str = Field(min_length=1, max_length=128)
-    video_ids: list[int] = Field(min_length=1, max_length=10_000)
-    segment_length: int = Field(default=0, ge=0)
+    video_ids: list[Id] = Field(min_length=1, max_length=10_000)
+    segment_length: Count = 0
     redundancy: int = Field(default=1, ge=1, le=20)
     lease_seconds: int = Field(default=1800, ge=30, le=7 * 86400)
-    gold_share: float = Field(default=0.0, ge=0, le=1)
+    gold_share: Finite = Field(default=0.0, ge=0, le=1)
     completion_code: str | None = Field(default=None, min_length=1, max_length=64)
     redirect_url: str | None = Field(default=None, max_length=1024)
     # Imported gold videos mixed in at the gold share (each gets a copy for this campaign).
@@ -151,7 +152,7 @@ def list_campaigns(
 
 @router.get("/{campaign_id}")
 def get_campaign(
-    campaign_id: int,
+    campaign_id: Id,
     request: Request,
     _admin: AdminUser,
     session: SessionDep,
@@ -163,7 +164,7 @@ def get_campaign(
 
 @router.patch("/{campaign_id}")
 def update_campaign(
-    campaign_id: int,
+    campaign_id: Id,
     body: CampaignPatch,
     request: Request,
     _admin: AdminUser,
@@ -190,7 +191,7 @@ def delete_campaign(
 
 
 @router.get("/{campaign_id}/progress")
-def campaign_progress(campaign_id: int, _admin: AdminUser, session: SessionDep) -> ProgressOut:
+def campaign_progress(campaign_id: Id, _admin: AdminUser, session: SessionDep) -> ProgressOut:
     p = progress.campaign_progress(session, campaigns.get_campaign(session, campaign_id))
     return ProgressOut.model_validate(p, from_attributes=True)
 
@@ -200,7 +201,7 @@ def campaign_progress(campaign_id: int, _admin: AdminUser, session: SessionDep) 
     response_class=Response,
     responses={200: {"content": {"text/csv": {}}}},
 )
-def workers_csv(campaign_id: int, _admin: AdminUser, session: SessionDep) -> Response:
+def workers_csv(campaign_id: Id, _admin: AdminUser, session: SessionDep) -> Response:
     """Work per worker, for paying crowd workers."""
     c = campaigns.get_campaign(session, campaign_id)
     body = progress.workers_csv(progress.campaign_progress(session, c))
@@ -214,7 +215,7 @@ def workers_csv(campaign_id: int, _admin: AdminUser, session: SessionDep) -> Res
 
 @router.post("/{campaign_id}/workers", status_code=status.HTTP_201_CREATED)
 def create_campaign_worker(
-    campaign_id: int,
+    campaign_id: Id,
     body: WorkerIn,
     request: Request,
     _admin: AdminUser,
@@ -249,7 +250,7 @@ class AnswerRow(BaseModel):
 
 @router.get("/{campaign_id}/answers")
 def campaign_answers(
-    campaign_id: int, _admin: AdminUser, session: SessionDep, track_id: int | None = None
+    campaign_id: Id, _admin: AdminUser, session: SessionDep, track_id: Id | None = None
 ) -> list[AnswerRow]:
     """Every saved answer (all saves, oldest first; the newest per frame counts)."""
     campaigns.get_campaign(session, campaign_id)

@@ -6,6 +6,7 @@ from fastapi import APIRouter, Path, Query, Request, status
 from starlette.concurrency import run_in_threadpool
 
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
+from tracklabel.api.params import Id
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import DatasetIn, DatasetOut, IngestOut, RenameIn, VideoOut
 from tracklabel.api.uploads import multipart_body, receive_upload
@@ -29,7 +30,7 @@ def create_dataset(body: DatasetIn, _admin: AdminUser, session: SessionDep) -> D
 
 
 @router.get("/{dataset_id}")
-def get_dataset(dataset_id: int, _user: StaffUser, session: SessionDep) -> DatasetOut:
+def get_dataset(dataset_id: Id, _user: StaffUser, session: SessionDep) -> DatasetOut:
     d = service.get_dataset(session, dataset_id)
     n = repository.count_videos(session, d.id)
     return DatasetOut(id=d.id, name=d.name, created_at=d.created_at, video_count=n)
@@ -64,7 +65,7 @@ def delete_dataset(
 
 
 @router.get("/{dataset_id}/videos")
-def list_videos(dataset_id: int, _user: StaffUser, session: SessionDep) -> list[VideoOut]:
+def list_videos(dataset_id: Id, _user: StaffUser, session: SessionDep) -> list[VideoOut]:
     service.get_dataset(session, dataset_id)
     return [VideoOut.model_validate(v) for v in repository.list_videos(session, dataset_id)]
 
@@ -75,7 +76,7 @@ def list_videos(dataset_id: int, _user: StaffUser, session: SessionDep) -> list[
     openapi_extra=multipart_body(name="string", fps="number"),
 )
 async def upload_video(
-    dataset_id: int,
+    dataset_id: Id,
     request: Request,
     _admin: AdminUser,
     session: SessionDep,

@@ -9,6 +9,7 @@ from fastapi import APIRouter, Depends, Query
 from fastapi.responses import StreamingResponse
 
 from tracklabel.api.deps import AdminUser, SessionDep, StoreDep, get_database
+from tracklabel.api.params import Id
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.db import Database
 from tracklabel.export import service
@@ -35,7 +36,7 @@ def _disposition(filename: str) -> str:
     responses={200: {"content": {"application/zip": {}, "application/octet-stream": {}}}},
 )
 def export_dataset(
-    dataset_id: int,
+    dataset_id: Id,
     _admin: AdminUser,
     session: SessionDep,
     store: StoreDep,
@@ -63,7 +64,7 @@ def export_dataset(
 
 @router.get("/{dataset_id}/stats")
 def dataset_stats(
-    dataset_id: int,
+    dataset_id: Id,
     _admin: AdminUser,
     session: SessionDep,
     revision: RevisionParam = RevisionPolicy.accepted,

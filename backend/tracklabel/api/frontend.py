@@ -88,6 +88,19 @@ def _send(request: Request, path: Path, cache_control: str, cache: GzipCache) ->
     return FileResponse(path, media_type=media_type, headers=headers)
 
 
+def _static_file(root: Path, path: str) -> Path | None:
+    """The build's file at ``path``, or None (client routes, and paths no file system would
+    take: NUL and other control characters, names too long to look up)."""
+    if not path or len(path) > 1024 or not path.isprintable():
+        return None
+    try:
+        candidate = (root / path).resolve()
+        found = candidate.is_file() and candidate.is_relative_to(root)
+    except (OSError, ValueError):
+        return None
+    return candidate if found else None
+
+
 def install_frontend(app: FastAPI, dist: Path) -> None:
     router = APIRouter(include_in_schema=False)
     root = dist.resolve()
@@ -103,8 +116,8 @@ def install_frontend(app: FastAPI, dist: Path) -> None:
                 {"error": "frontend_not_built", "detail": "run `make run` to build the frontend"},
                 status_code=503,
             )
-        candidate = (root / path).resolve()
-        if path and candidate.is_file() and candidate.is_relative_to(root):
+        candidate = _static_file(root, path)
+        if candidate is not None:
             immutable = path.startswith("assets/")
             control = "public, max-age=31536000, immutable" if immutable else "no-cache"
             return _send(request, candidate, control, cache)

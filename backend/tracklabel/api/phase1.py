@@ -17,6 +17,7 @@ from tracklabel.api.deps import (
     in_one_thread,
     in_one_thread_with,
 )
+from tracklabel.api.params import Finite, FrameIndex, Id, LinkToken
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import SessionOut
 from tracklabel.auth import service as auth_service
@@ -81,11 +82,11 @@ class AssignmentOut(BaseModel):
 
 class AnswerIn(BaseModel):
     idempotency_key: str = Field(min_length=8, max_length=64)
-    frame: int = Field(ge=0)
+    frame: FrameIndex
     visible: bool
-    x: float | None = None
-    y: float | None = None
-    duration_ms: int | None = Field(default=None, ge=0)
+    x: Finite | None = None
+    y: Finite | None = None
+    duration_ms: int | None = Field(default=None, ge=0, le=86_400_000)
 
 
 class AnswersIn(BaseModel):
@@ -144,7 +145,7 @@ def _assignment_out(a: service.Assignment) -> AssignmentOut:
 
 @router.post("/enter/{token}")
 def enter(
-    token: str,
+    token: LinkToken,
     body: EnterIn,
     request: Request,
     response: Response,
@@ -164,7 +165,7 @@ def enter(
 
 @router.get("/campaigns/resolve/{token}")
 def resolve_campaign(
-    token: str, _user: CurrentUser, session: SessionDep, settings: SettingsDep
+    token: LinkToken, _user: CurrentUser, session: SessionDep, settings: SettingsDep
 ) -> CampaignRef:
     c = campaigns.campaign_from_token(session, settings.secret_key, token)
     return CampaignRef(id=c.id, name=c.name, status=c.status)
@@ -176,7 +177,7 @@ def resolve_campaign(
     responses={204: {"description": "no work left in this campaign"}},
 )
 def next_assignment(
-    campaign_id: int, user: CurrentUser, db: DatabaseDep, session: SessionDep
+    campaign_id: Id, user: CurrentUser, db: DatabaseDep, session: SessionDep
 ) -> AssignmentOut | Response:
     """The worker's current segment (to resume), else a new one under a lease."""
     lease_id = service.next_assignment(db, campaign_id, user.id, session)
@@ -186,7 +187,7 @@ def next_assignment(
 
 
 @router.get("/assignments/{lease_id}")
-async def get_assignment(lease_id: int, request: Request) -> AssignmentOut:
+async def get_assignment(lease_id: Id, request: Request) -> AssignmentOut:
     def work(session: Session, user: User) -> AssignmentOut:
         return _assignment_out(service.get_assignment(session, lease_id, user))
 
@@ -194,7 +195,7 @@ async def get_assignment(lease_id: int, request: Request) -> AssignmentOut:
 
 
 @router.post("/assignments/{lease_id}/heartbeat")
-async def heartbeat(lease_id: int, request: Request) -> HeartbeatOut:
+async def heartbeat(lease_id: Id, request: Request) -> HeartbeatOut:
     def work(session: Session, user: User) -> HeartbeatOut:
         return HeartbeatOut(expires_at=service.heartbeat(session, lease_id, user).expires_at)
 
@@ -202,7 +203,7 @@ async def heartbeat(lease_id: int, request: Request) -> HeartbeatOut:
 
 
 @router.post("/assignments/{lease_id}/answers")
-async def save_answers(lease_id: int, body: AnswersIn, request: Request) -> SaveOut:
+async def save_answers(lease_id: Id, body: AnswersIn, request: Request) -> SaveOut:
     """Idempotent: resending an answer with the same key stores nothing new."""
     items = [service.AnswerIn(**a.model_dump()) for a in body.answers]
 
@@ -224,7 +225,7 @@ async def save_answers(lease_id: int, body: AnswersIn, request: Request) -> Save
 
 
 @router.post("/assignments/{lease_id}/submit")
-def submit(lease_id: int, user: CurrentUser, session: SessionDep) -> SubmitOut:
+def submit(lease_id: Id, user: CurrentUser, session: SessionDep) -> SubmitOut:
     result = service.submit(session, lease_id, user)
     return SubmitOut(
         completion_code=result.completion_code,

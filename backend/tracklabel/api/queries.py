@@ -7,6 +7,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from starlette.concurrency import run_in_threadpool
 
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
+from tracklabel.api.params import INT4_MAX, Finite, FrameIndex, Id, Seed
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.uploads import multipart_body, receive_upload
 from tracklabel.errors import InvalidInput, NotFound
@@ -57,25 +58,25 @@ class QueryOut(BaseModel):
 
 
 class SamplingIn(BaseModel):
-    seed: int = Field(default=0, ge=0)
-    every_k: int | None = Field(default=None, ge=1)
-    fractions: list[float] = Field(default_factory=list, max_length=20)
-    points_per_area: int = Field(default=50, ge=0)
-    cap: int | None = Field(default=None, ge=1)
-    sobel_threshold: float = Field(default=20.0, ge=0)
-    interior_margin: float = Field(default=10.0, ge=0)
-    background_max_share: float = Field(default=0.2, ge=0, lt=1)
-    background_points: int | None = Field(default=None, ge=0)
+    seed: Seed = 0
+    every_k: int | None = Field(default=None, ge=1, le=INT4_MAX)
+    fractions: list[Finite] = Field(default_factory=list, max_length=20)
+    points_per_area: int = Field(default=50, ge=0, le=100_000)
+    cap: int | None = Field(default=None, ge=1, le=1_000_000)
+    sobel_threshold: Finite = Field(default=20.0, ge=0)
+    interior_margin: Finite = Field(default=10.0, ge=0)
+    background_max_share: Finite = Field(default=0.2, ge=0, lt=1)
+    background_points: int | None = Field(default=None, ge=0, le=1_000_000)
 
 
-BoxIn = tuple[float, float, float, float]  # [x0, y0, x1, y1) in video pixels
+BoxIn = tuple[Finite, Finite, Finite, Finite]  # [x0, y0, x1, y1) in video pixels
 
 
 class FrameBoxesIn(BaseModel):
     """The boxes drawn on one query frame (objects move: each frame has its own)."""
 
     model_config = ConfigDict(extra="forbid")
-    frame: int = Field(ge=0, le=2**31 - 1)
+    frame: FrameIndex
     foreground: list[BoxIn] = Field(default_factory=list, max_length=200)
     background: list[BoxIn] = Field(default_factory=list, max_length=200)
 
@@ -85,9 +86,11 @@ class BoxSamplingIn(BaseModel):
     # frame) into a 422 rather than silently sampling without its boxes.
     model_config = ConfigDict(extra="forbid")
     n: int = Field(ge=1, le=10_000)
-    foreground_share: float = Field(default=0.8, ge=0, le=1)
-    seed: int = Field(default=0, ge=0, le=2**32 - 1)
-    query_frames: list[int] = Field(default_factory=lambda: [0], min_length=1, max_length=100)
+    foreground_share: Finite = Field(default=0.8, ge=0, le=1)
+    seed: Seed = 0
+    query_frames: list[FrameIndex] = Field(
+        default_factory=lambda: [0], min_length=1, max_length=100
+    )
     frame_boxes: list[FrameBoxesIn] = Field(default_factory=list, max_length=100)
 
 
@@ -101,15 +104,15 @@ class SamplingOut(BaseModel):
 
 
 class QueryIn(BaseModel):
-    frame: int = Field(ge=0)
-    x: float
-    y: float
+    frame: FrameIndex
+    x: Finite
+    y: Finite
     kind: QueryKind = "manual"
 
 
 class QueryPatch(BaseModel):
-    x: float | None = None
-    y: float | None = None
+    x: Finite | None = None
+    y: Finite | None = None
     kind: QueryKind | None = None
 
 
@@ -155,7 +158,7 @@ def _labels(session: SessionDep, video_id: int) -> dict[int, int]:
     openapi_extra=multipart_body(),
 )
 async def import_masks(
-    video_id: int,
+    video_id: Id,
     request: Request,
     _admin: AdminUser,
     session: SessionDep,
@@ -184,7 +187,7 @@ async def import_masks(
 
 
 @router.get("/api/videos/{video_id}/objects")
-def list_objects(video_id: int, _user: StaffUser, session: SessionDep) -> list[ObjectOut]:
+def list_objects(video_id: Id, _user: StaffUser, session: SessionDep) -> list[ObjectOut]:
     media_service.get_video(session, video_id)
     return [object_out(o) for o in repository.list_objects(session, video_id)]
 
@@ -195,8 +198,8 @@ def list_objects(video_id: int, _user: StaffUser, session: SessionDep) -> list[O
     responses={200: {"content": {"image/png": {}}}},
 )
 def mask_overlay(
-    video_id: int,
-    t: int,
+    video_id: Id,
+    t: FrameIndex,
     request: Request,
     _user: StaffUser,
     session: SessionDep,
@@ -218,7 +221,7 @@ def mask_overlay(
 
 
 @router.get("/api/videos/{video_id}/queries")
-def list_queries(video_id: int, _user: StaffUser, session: SessionDep) -> list[QueryOut]:
+def list_queries(video_id: Id, _user: StaffUser, session: SessionDep) -> list[QueryOut]:
     media_service.get_video(session, video_id)
     labels = _labels(session, video_id)
     return [
@@ -247,7 +250,7 @@ def _sampling_out(outcome: service.SamplingOutcome) -> SamplingOut:
 
 @router.post("/api/videos/{video_id}/sampling")
 def sample(
-    video_id: int, body: SamplingIn, admin: AdminUser, session: SessionDep, store: StoreDep
+    video_id: Id, body: SamplingIn, admin: AdminUser, session: SessionDep, store: StoreDep
 ) -> SamplingOut:
     """Replace the unlabelled algorithmic queries with a new run of the paper's sampler."""
     video = media_service.get_video(session, video_id)
@@ -265,7 +268,7 @@ def _frame_boxes(items: list[FrameBoxesIn]) -> dict[int, FrameBoxes]:
 
 @router.post("/api/videos/{video_id}/sampling/boxes")
 def sample_boxes(
-    video_id: int, body: BoxSamplingIn, admin: AdminUser, session: SessionDep
+    video_id: Id, body: BoxSamplingIn, admin: AdminUser, session: SessionDep
 ) -> SamplingOut:
     """Videos without masks: random points inside the foreground / background boxes drawn on
     each query frame; a query frame without boxes of its own is refused."""
@@ -285,7 +288,7 @@ def sample_boxes(
 
 @router.post("/api/videos/{video_id}/queries", status_code=status.HTTP_201_CREATED)
 def add_query(
-    video_id: int, body: QueryIn, _admin: AdminUser, session: SessionDep, store: StoreDep
+    video_id: Id, body: QueryIn, _admin: AdminUser, session: SessionDep, store: StoreDep
 ) -> QueryOut:
     video = media_service.get_video(session, video_id)
     q = service.add_manual(
@@ -297,7 +300,7 @@ def add_query(
 
 @router.patch("/api/queries/{query_id}")
 def edit_query(
-    query_id: int, body: QueryPatch, _admin: AdminUser, session: SessionDep, store: StoreDep
+    query_id: Id, body: QueryPatch, _admin: AdminUser, session: SessionDep, store: StoreDep
 ) -> QueryOut:
     q = service.get_query(session, query_id)
     video = media_service.get_video(session, q.video_id)
@@ -307,5 +310,5 @@ def edit_query(
 
 
 @router.delete("/api/queries/{query_id}", status_code=status.HTTP_204_NO_CONTENT)
-def delete_query(query_id: int, _admin: AdminUser, session: SessionDep) -> None:
+def delete_query(query_id: Id, _admin: AdminUser, session: SessionDep) -> None:
     service.delete(session, service.get_query(session, query_id))

@@ -7,6 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from tracklabel.api.params import LinkToken
 from tracklabel.auth.models import Role
 
 
@@ -34,7 +35,7 @@ class LoginIn(BaseModel):
 
 
 class WorkerLinkIn(BaseModel):
-    token: str = Field(min_length=1, max_length=512)
+    token: LinkToken
 
 
 class WorkerIn(BaseModel):

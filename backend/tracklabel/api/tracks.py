@@ -9,6 +9,7 @@ from fastapi import APIRouter
 from pydantic import BaseModel
 
 from tracklabel.api.deps import SessionDep, StaffUser
+from tracklabel.api.params import Id
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.errors import NotFound
 from tracklabel.media import service as media_service
@@ -43,7 +44,7 @@ class RevisionOut(BaseModel):
 
 
 @router.get("/api/videos/{video_id}/tracks")
-def list_tracks(video_id: int, _user: StaffUser, session: SessionDep) -> list[TrackOut]:
+def list_tracks(video_id: Id, _user: StaffUser, session: SessionDep) -> list[TrackOut]:
     media_service.get_video(session, video_id)
     return [
         TrackOut(
@@ -63,7 +64,7 @@ def list_tracks(video_id: int, _user: StaffUser, session: SessionDep) -> list[Tr
 
 
 @router.get("/api/tracks/{track_id}/revisions")
-def list_revisions(track_id: int, _user: StaffUser, session: SessionDep) -> list[RevisionOut]:
+def list_revisions(track_id: Id, _user: StaffUser, session: SessionDep) -> list[RevisionOut]:
     """Every revision of the track, oldest first, with its points (x, y, visible) per frame."""
     if repository.get_track(session, track_id) is None:
         raise NotFound(f"track {track_id} does not exist")

@@ -10,15 +10,13 @@ from pathlib import Path, PurePosixPath, PureWindowsPath
 
 from starlette.datastructures import UploadFile
 from starlette.requests import Request
-from starlette.types import Message, Receive
 
+from tracklabel.api.limits import UPLOAD_MARK
 from tracklabel.errors import InvalidInput, PayloadTooLarge, UnsupportedMedia
 from tracklabel.media.decode import VIDEO_SUFFIXES
 from tracklabel.media.storage import MediaStore
 
 ACCEPTED_SUFFIXES = VIDEO_SUFFIXES | {".zip"}
-# Room for the multipart envelope and the small text fields around the file.
-MULTIPART_OVERHEAD = 64 * 1024
 
 
 @dataclass(frozen=True)
@@ -35,21 +33,6 @@ def _too_large(limit: int) -> PayloadTooLarge:
     return PayloadTooLarge(f"the upload is over the limit of {limit / 1e6:.1f} MB")
 
 
-def _limited(receive: Receive, limit: int) -> Receive:
-    seen = 0
-
-    async def wrapped() -> Message:
-        nonlocal seen
-        message = await receive()
-        if message["type"] == "http.request":
-            seen += len(message.get("body", b""))
-            if seen > limit:
-                raise _too_large(limit - MULTIPART_OVERHEAD)
-        return message
-
-    return wrapped
-
-
 def _clean_filename(raw: str | None) -> str:
     # Browsers send a bare name, but some tools send a path; keep only the last part.
     name = PureWindowsPath(PurePosixPath(raw or "").name).name.strip()
@@ -63,11 +46,9 @@ async def receive_upload(
     limit: int,
     accepted: frozenset[str] | set[str] = ACCEPTED_SUFFIXES,
 ) -> AsyncIterator[Upload]:
-    declared = request.headers.get("content-length")
-    if declared and declared.isdigit() and int(declared) > limit + MULTIPART_OVERHEAD:
-        raise _too_large(limit)
-    limited = Request(request.scope, _limited(request.receive, limit + MULTIPART_OVERHEAD))
-    form = await limited.form(max_files=1, max_fields=10)
+    # The whole body is limited to ``limit + MULTIPART_OVERHEAD`` as it streams in
+    # (api.limits, for the routes that declare multipart_body()); the file itself to ``limit``.
+    form = await request.form(max_files=1, max_fields=10)
     target: Path | None = None
     try:
         file = form.get("file")
@@ -116,10 +97,12 @@ def _fps(value: object) -> float | None:
 
 def multipart_body(**fields: str) -> dict[str, object]:
     """OpenAPI for an upload endpoint that reads its form itself: a required ``file`` and
-    optional fields of the given JSON types."""
+    optional fields of the given JSON types. It also gives the route the upload body limit
+    (api.limits) instead of the small one for JSON."""
     properties: dict[str, object] = {"file": {"type": "string", "format": "binary"}}
     properties.update({name: {"type": kind} for name, kind in fields.items()})
     schema = {"type": "object", "required": ["file"], "properties": properties}
     return {
-        "requestBody": {"required": True, "content": {"multipart/form-data": {"schema": schema}}}
+        UPLOAD_MARK: True,
+        "requestBody": {"required": True, "content": {"multipart/form-data": {"schema": schema}}},
     }

@@ -16,6 +16,7 @@ from tracklabel.api.deps import (
     StoreDep,
     in_one_thread_with,
 )
+from tracklabel.api.params import FrameIndex, Id
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import RenameIn, VideoOut
 from tracklabel.auth.models import User
@@ -39,7 +40,7 @@ def _etag_matches(request: Request, etag: str) -> bool:
 
 
 @router.get("/{video_id}")
-def get_video(video_id: int, _user: StaffUser, session: SessionDep) -> VideoOut:
+def get_video(video_id: Id, _user: StaffUser, session: SessionDep) -> VideoOut:
     """Staff only: a crowd worker's assignment carries what its page needs, and a video's
     name, dataset and source would tell a worker which videos are gold."""
     return VideoOut.model_validate(service.get_video(session, video_id))
@@ -79,7 +80,7 @@ def delete_video(
         304: {"description": "not modified"},
     },
 )
-async def get_frame(video_id: int, t: int, request: Request, store: StoreDep) -> Response:
+async def get_frame(video_id: Id, t: FrameIndex, request: Request, store: StoreDep) -> Response:
     """Frame t as stored: JPEG, or PNG for a video stored losslessly. Frames are fetched many
     times a second while stepping: one thread hop, one query (the session, the video and the
     worker's access), the file read in that thread."""
@@ -138,7 +139,7 @@ async def frame_access(video_id: int, request: Request, store: StoreDep) -> Resp
     responses={200: {"content": {"image/jpeg": {}}}},
 )
 def get_thumbnail(
-    video_id: int, user: CurrentUser, session: SessionDep, store: StoreDep
+    video_id: Id, user: CurrentUser, session: SessionDep, store: StoreDep
 ) -> Response:
     video = service.get_video(session, video_id)
     service.ensure_can_view(session, user, video)

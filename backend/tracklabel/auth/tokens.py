@@ -5,7 +5,11 @@ from __future__ import annotations
 import base64
 import hashlib
 import hmac
+import re
 import secrets
+
+# What sign() produces: URL-safe base64 (no padding), a dot, URL-safe base64.
+_TOKEN_RE = re.compile(r"^[A-Za-z0-9_\-]+\.[A-Za-z0-9_\-]+$", re.ASCII)
 
 
 def _b64(data: bytes) -> str:
@@ -27,9 +31,13 @@ def sign(secret: str, purpose: str, value: str) -> str:
 
 
 def unsign(secret: str, purpose: str, token: str) -> str | None:
-    """The signed value, or None when the token was not made with this secret and purpose."""
-    payload, sep, mac = token.partition(".")
-    if not sep or not hmac.compare_digest(mac, _mac(secret, purpose, payload)):
+    """The signed value, or None when the token was not made with this secret and purpose
+    (including any text that is not in the token alphabet: compare_digest refuses non-ASCII
+    strings with a TypeError)."""
+    if len(token) > 2048 or not _TOKEN_RE.match(token):
+        return None
+    payload, _sep, mac = token.partition(".")
+    if not hmac.compare_digest(mac, _mac(secret, purpose, payload)):
         return None
     try:
         return _unb64(payload).decode()

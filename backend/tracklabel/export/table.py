@@ -15,6 +15,7 @@ import io
 from collections.abc import Callable, Iterable, Iterator
 
 from tracklabel.export.plan import VideoArrays, VideoPlan
+from tracklabel.spreadsheet import safe_cell
 from tracklabel.tracks.provenance import NAMES
 
 COLUMNS = (
@@ -39,7 +40,9 @@ def csv_chunks(
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(COLUMNS)
     for video, data in arrays:
-        name, t = video.video.name, video.video.num_frames
+        # Names are text from users (cells that could start a formula); the rest are numbers
+        # and the query kinds (fixed words).
+        name, t = safe_cell(video.video.name), video.video.num_frames
         # numpy prints float32 as its shortest round-tripping decimal (12.345, not 12.3450002).
         xs, ys = data.xy[..., 0].astype(str), data.xy[..., 1].astype(str)
         visible = data.visible.astype(int)

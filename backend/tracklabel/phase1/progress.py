@@ -14,6 +14,7 @@ from tracklabel.db import utcnow
 from tracklabel.gold import quality as gold_quality
 from tracklabel.gold import repository as gold_repository
 from tracklabel.phase1 import repository
+from tracklabel.spreadsheet import safe_row
 from tracklabel.tasks.models import Campaign
 
 
@@ -130,16 +131,18 @@ def workers_csv(progress: CampaignProgress) -> str:
     writer.writerow(CSV_COLUMNS)
     for w in progress.workers:
         writer.writerow(
-            [
-                w.user_id,
-                w.display_name,
-                w.platform or "",
-                w.external_id or "",
-                w.segments_submitted,
-                w.answers,
-                w.seconds_working,
-                "" if w.median_seconds_per_answer is None else w.median_seconds_per_answer,
-                w.active_leases,
-            ]
+            safe_row(
+                [
+                    w.user_id,
+                    w.display_name,
+                    w.platform or "",
+                    w.external_id or "",
+                    w.segments_submitted,
+                    w.answers,
+                    w.seconds_working,
+                    "" if w.median_seconds_per_answer is None else w.median_seconds_per_answer,
+                    w.active_leases,
+                ]
+            )
         )
     return out.getvalue()
