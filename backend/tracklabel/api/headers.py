@@ -4,7 +4,8 @@ The Content-Security-Policy allows only the app's own scripts, styles, images (a
 ``blob:``/``data:`` URLs the canvas and downloads make), connections and service worker: the
 built app runs under it without a violation (e2e/tests/security-headers.spec.ts checks that
 in Chromium). Pages may not be framed, except the crowd workers' pages by the sites in
-``Settings.crowd_frame_ancestors`` (MTurk shows an external HIT in a frame). Links carry
+``Settings.crowd_frame_ancestors`` (MTurk shows an external HIT in a frame); forms may post
+only here and to MTurk (the finished HIT's externalSubmit form). Links carry
 tokens in their paths, so no Referer leaves the app.
 """
 
@@ -18,7 +19,7 @@ from tracklabel.settings import Settings
 APP_POLICY = (
     "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; "
     "connect-src 'self'; font-src 'self'; worker-src 'self'; manifest-src 'self'; "
-    "object-src 'none'; base-uri 'none'; form-action 'self'"
+    "object-src 'none'; base-uri 'none'; form-action 'self' https://*.mturk.com"
 )
 # FastAPI's interactive API docs load Swagger UI from its CDN with an inline start-up script.
 DOCS_POLICY = (
