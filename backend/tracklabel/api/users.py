@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import datetime as dt
-from typing import Annotated, Literal
+from typing import Literal
 
-from fastapi import APIRouter, Path, Query, Request, status
+from fastapi import APIRouter, Query, Request, status
 from pydantic import BaseModel, Field
 
 from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep
+from tracklabel.api.params import INT4_MAX, Id
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.auth import accounts, service
 from tracklabel.auth.models import Role, User
@@ -73,7 +74,7 @@ def list_users(
     settings: SettingsDep,
     role: list[Role] = Query(default_factory=list, max_length=3),
     search: str | None = Query(default=None, max_length=128),
-    offset: int = Query(default=0, ge=0, le=2**31 - 1),
+    offset: int = Query(default=0, ge=0, le=INT4_MAX),
     limit: int = Query(default=100, ge=1, le=500),
 ) -> AccountPageOut:
     """Accounts, newest first; ``role`` may repeat (``?role=admin&role=refiner``)."""
@@ -99,7 +100,7 @@ def create_staff(
 
 @router.patch("/{user_id}")
 def update_user(
-    user_id: Annotated[int, Path(ge=1, le=2**31 - 1)],
+    user_id: Id,
     body: AccountPatch,
     request: Request,
     admin: AdminUser,
