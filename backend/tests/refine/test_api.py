@@ -255,7 +255,8 @@ def test_bad_bodies_are_refused(
     ):
         r = alice.post(f"{url}/revisions", json=body)
         assert 400 <= r.status_code < 500 and r.status_code != 409, (body, r.text)
-    assert alice.post(f"{url}/heartbeat", json={"viewed": [[-1, 3]]}).status_code == 400
+    # A negative frame is refused at the edge (api.params.FrameIndex): 422, not the service's 400.
+    assert alice.post(f"{url}/heartbeat", json={"viewed": [[-1, 3]]}).status_code == 422
     assert revision_count(db) == 3
 
 

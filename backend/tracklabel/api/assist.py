@@ -9,6 +9,7 @@ from fastapi import APIRouter
 from pydantic import BaseModel, Field
 
 from tracklabel.api.deps import SessionDep, StaffUser, StoreDep
+from tracklabel.api.params import Finite, FrameIndex, Id
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.assist import service
 from tracklabel.assist.engine import Keyframe, Mode, Status
@@ -19,9 +20,9 @@ STATUS_NAMES = {s.value: s.name for s in Status}
 
 
 class KeyframeIn(BaseModel):
-    frame: int = Field(ge=0)
-    x: float
-    y: float
+    frame: FrameIndex
+    x: Finite
+    y: Finite
     visible: bool
 
 
@@ -31,8 +32,8 @@ class AssistIn(BaseModel):
 
     # The whole track's keyframes may come: only those of the span are used.
     keyframes: list[KeyframeIn] = Field(min_length=2, max_length=100_000)
-    start: int = Field(ge=0)
-    end: int = Field(ge=0)
+    start: FrameIndex
+    end: FrameIndex
     mode: Mode = Mode.flow
 
 
@@ -65,7 +66,7 @@ def _coord(v: float) -> float | None:
 
 @router.post("/api/refine/assignments/{lease_id}/assist")
 def assist(
-    lease_id: int, body: AssistIn, user: StaffUser, session: SessionDep, store: StoreDep
+    lease_id: Id, body: AssistIn, user: StaffUser, session: SessionDep, store: StoreDep
 ) -> AssistOut:
     """Positions proposed for every frame of the span: ``proposed`` (machine-made until a
     person confirms them), ``uncertain`` (the forward–backward check failed: no position),

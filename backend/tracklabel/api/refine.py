@@ -10,6 +10,7 @@ from fastapi import APIRouter, Response, status
 from pydantic import BaseModel, Field
 
 from tracklabel.api.deps import AdminUser, DatabaseDep, SessionDep, StaffUser
+from tracklabel.api.params import Finite, FrameIndex, Id
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.media import service as media_service
 from tracklabel.refine import progress, review, service
@@ -22,9 +23,10 @@ from tracklabel.tracks.repository import get_track
 router = APIRouter(tags=["refine"], route_class=TransactionalRoute)
 
 # One (x, y, visible) per frame; x and y may be null on a hidden frame (last known position).
+# Finite is checked by the service (a 400 naming the frame), not here.
 PointIn = tuple[float | None, float | None, bool]
 PointOut = tuple[float, float, bool]
-ViewedRange = tuple[int, int]  # first and last frame viewed, inclusive
+ViewedRange = tuple[FrameIndex, FrameIndex]  # first and last frame viewed, inclusive
 MAX_FRAMES = 100_000
 
 
@@ -34,14 +36,14 @@ MAX_FRAMES = 100_000
 class QueueIn(BaseModel):
     name: str = Field(min_length=1, max_length=128)
     lease_seconds: int = Field(default=1800, ge=60, le=7 * 86400)
-    gold_share: float = Field(default=0.0, ge=0, le=1)
+    gold_share: Finite = Field(default=0.0, ge=0, le=1)
     assist_enabled: bool = False
 
 
 class QueuePatch(BaseModel):
     status: Literal["active", "paused"] | None = None
     assist_enabled: bool | None = None
-    gold_share: float | None = Field(default=None, ge=0, le=1)
+    gold_share: Finite | None = Field(default=None, ge=0, le=1)
 
 
 class QueueOut(BaseModel):
@@ -82,9 +84,9 @@ class QueueDetailOut(QueueOut):
 
 
 class EnqueueIn(BaseModel):
-    track_ids: list[int] = Field(default_factory=list, max_length=100_000)
-    video_ids: list[int] = Field(default_factory=list, max_length=10_000)
-    dataset_ids: list[int] = Field(default_factory=list, max_length=1_000)
+    track_ids: list[Id] = Field(default_factory=list, max_length=100_000)
+    video_ids: list[Id] = Field(default_factory=list, max_length=10_000)
+    dataset_ids: list[Id] = Field(default_factory=list, max_length=1_000)
 
 
 class EnqueueOut(BaseModel):
@@ -162,15 +164,15 @@ class RefineHeartbeatOut(BaseModel):
 
 class RevisionIn(BaseModel):
     idempotency_key: str = Field(min_length=8, max_length=64)
-    parent_id: int
+    parent_id: Id
     editor_id: str = Field(min_length=1, max_length=64)
     points: list[PointIn] = Field(min_length=1, max_length=MAX_FRAMES)
     viewed: list[ViewedRange] = Field(default_factory=list, max_length=10_000)
-    edited_frames: list[int] = Field(default_factory=list, max_length=MAX_FRAMES)
+    edited_frames: list[FrameIndex] = Field(default_factory=list, max_length=MAX_FRAMES)
     # Provenance of this state (tracks/provenance.py): unconfirmed and confirmed assist
     # proposals; every other frame is human.
-    machine_frames: list[int] = Field(default_factory=list, max_length=MAX_FRAMES)
-    confirmed_frames: list[int] = Field(default_factory=list, max_length=MAX_FRAMES)
+    machine_frames: list[FrameIndex] = Field(default_factory=list, max_length=MAX_FRAMES)
+    confirmed_frames: list[FrameIndex] = Field(default_factory=list, max_length=MAX_FRAMES)
 
 
 class SavedRevisionOut(BaseModel):
@@ -182,7 +184,7 @@ class SavedRevisionOut(BaseModel):
 
 
 class RefineSubmitIn(BaseModel):
-    revision_id: int
+    revision_id: Id
     viewed: list[ViewedRange] = Field(default_factory=list, max_length=10_000)
 
 
@@ -280,7 +282,7 @@ class CompareOut(BaseModel):
 
 class ReviewIn(BaseModel):
     action: Literal["accept", "return"]
-    revision_id: int
+    revision_id: Id
     comment: str = Field(default="", max_length=4000)
 
 
@@ -378,7 +380,7 @@ def list_queues(_admin: AdminUser, session: SessionDep) -> list[QueueOut]:
 
 
 @router.get("/api/refine/queues/{queue_id}")
-def get_queue(queue_id: int, _admin: AdminUser, session: SessionDep) -> QueueDetailOut:
+def get_queue(queue_id: Id, _admin: AdminUser, session: SessionDep) -> QueueDetailOut:
     p = progress.queue_progress(session, service.get_queue(session, queue_id))
     return QueueDetailOut(
         **_queue_out(p),
@@ -389,7 +391,7 @@ def get_queue(queue_id: int, _admin: AdminUser, session: SessionDep) -> QueueDet
 
 @router.patch("/api/refine/queues/{queue_id}")
 def update_queue(
-    queue_id: int, body: QueuePatch, _admin: AdminUser, session: SessionDep
+    queue_id: Id, body: QueuePatch, _admin: AdminUser, session: SessionDep
 ) -> QueueOut:
     queue = service.update_queue(
         session, service.get_queue(session, queue_id), **body.model_dump(exclude_none=True)
@@ -398,7 +400,7 @@ def update_queue(
 
 
 @router.post("/api/refine/queues/{queue_id}/tracks")
-def enqueue(queue_id: int, body: EnqueueIn, _admin: AdminUser, session: SessionDep) -> EnqueueOut:
+def enqueue(queue_id: Id, body: EnqueueIn, _admin: AdminUser, session: SessionDep) -> EnqueueOut:
     """Queue tracks for phase 2: by id, or every track of some videos or datasets."""
     result = service.enqueue(
         session,
@@ -412,7 +414,7 @@ def enqueue(queue_id: int, body: EnqueueIn, _admin: AdminUser, session: SessionD
 
 @router.put("/api/videos/{video_id}/challenging")
 def set_challenging(
-    video_id: int, body: ChallengingIn, _admin: AdminUser, session: SessionDep
+    video_id: Id, body: ChallengingIn, _admin: AdminUser, session: SessionDep
 ) -> ChallengingOut:
     """Flag a video as challenging: its finished phase-2 tracks go to phase 3."""
     video = media_service.get_video(session, video_id)
@@ -438,7 +440,7 @@ def home(user: StaffUser, session: SessionDep) -> RefinerHomeOut:
     responses={204: {"description": "nothing left in this queue for you"}},
 )
 def next_track(
-    queue_id: int, user: StaffUser, db: DatabaseDep, session: SessionDep
+    queue_id: Id, user: StaffUser, db: DatabaseDep, session: SessionDep
 ) -> RefineAssignmentOut | Response:
     """The refiner's current track in the queue (to resume), else the next one."""
     lease_id = service.next_task(db, queue_id, user, session)
@@ -448,13 +450,13 @@ def next_track(
 
 
 @router.get("/api/refine/assignments/{lease_id}")
-def get_assignment(lease_id: int, user: StaffUser, session: SessionDep) -> RefineAssignmentOut:
+def get_assignment(lease_id: Id, user: StaffUser, session: SessionDep) -> RefineAssignmentOut:
     return _assignment_out(service.get_assignment(session, lease_id, user))
 
 
 @router.post("/api/refine/assignments/{lease_id}/heartbeat")
 def heartbeat(
-    lease_id: int, body: RefineHeartbeatIn, user: StaffUser, session: SessionDep
+    lease_id: Id, body: RefineHeartbeatIn, user: StaffUser, session: SessionDep
 ) -> RefineHeartbeatOut:
     r = service.heartbeat(session, lease_id, user, body.viewed)
     return RefineHeartbeatOut(expires_at=r.expires_at, viewed_frames=r.viewed_frames)
@@ -466,7 +468,7 @@ def heartbeat(
     responses={409: {"description": "the track changed since (body: error, detail, head)"}},
 )
 def save_revision(
-    lease_id: int, body: RevisionIn, user: StaffUser, session: SessionDep, response: Response
+    lease_id: Id, body: RevisionIn, user: StaffUser, session: SessionDep, response: Response
 ) -> SavedRevisionOut:
     """Autosave: a new immutable revision on top of ``parent_id`` (idempotent by key)."""
     saved = service.save_revision(session, lease_id, user, service.RevisionIn(**body.model_dump()))
@@ -484,7 +486,7 @@ def save_revision(
 
 @router.post("/api/refine/assignments/{lease_id}/submit")
 def submit(
-    lease_id: int, body: RefineSubmitIn, user: StaffUser, session: SessionDep
+    lease_id: Id, body: RefineSubmitIn, user: StaffUser, session: SessionDep
 ) -> RefineSubmitOut:
     result = service.submit(session, lease_id, user, body.revision_id, body.viewed)
     return RefineSubmitOut(
@@ -496,7 +498,7 @@ def submit(
 
 
 @router.get("/api/videos/{video_id}/review")
-def video_review(video_id: int, _admin: AdminUser, session: SessionDep) -> VideoReviewOut:
+def video_review(video_id: Id, _admin: AdminUser, session: SessionDep) -> VideoReviewOut:
     """Every track of the video with its newest revision, for the review overlay."""
     video = media_service.get_video(session, video_id)
     tracks = []
@@ -518,7 +520,7 @@ def video_review(video_id: int, _admin: AdminUser, session: SessionDep) -> Video
 
 
 @router.get("/api/tracks/{track_id}/history")
-def track_history(track_id: int, _admin: AdminUser, session: SessionDep) -> HistoryOut:
+def track_history(track_id: Id, _admin: AdminUser, session: SessionDep) -> HistoryOut:
     """The track's revisions (who, when, phase; no points) and review verdicts."""
     revisions, reviews = review.history(session, track_id)
     track = get_track(session, track_id)
@@ -544,7 +546,7 @@ def track_history(track_id: int, _admin: AdminUser, session: SessionDep) -> Hist
 
 @router.get("/api/tracks/{track_id}/revisions/{revision_id}")
 def revision_points(
-    track_id: int, revision_id: int, _admin: AdminUser, session: SessionDep
+    track_id: Id, revision_id: Id, _admin: AdminUser, session: SessionDep
 ) -> RevisionPointsOut:
     revision, points = review.revision_points(session, track_id, revision_id)
     ref = _revision_ref(revision, None)
@@ -553,7 +555,7 @@ def revision_points(
 
 @router.get("/api/tracks/{track_id}/compare")
 def compare_revisions(
-    track_id: int, a: int, b: int, _admin: AdminUser, session: SessionDep
+    track_id: Id, a: Id, b: Id, _admin: AdminUser, session: SessionDep
 ) -> CompareOut:
     """Revision ``b`` against ``a``, frame by frame: pixels moved and visibility flips."""
     c = review.compare_revisions(session, track_id, a, b)
@@ -562,7 +564,7 @@ def compare_revisions(
 
 @router.post("/api/tracks/{track_id}/review")
 def review_track(
-    track_id: int, body: ReviewIn, admin: AdminUser, session: SessionDep
+    track_id: Id, body: ReviewIn, admin: AdminUser, session: SessionDep
 ) -> ReviewEventOut:
     """Accept a revision (exports with the "accepted" policy use it), or return the track to
     its refiner with a comment."""
