@@ -31,7 +31,7 @@ class CampaignIn(BaseModel):
     completion_code: str | None = Field(default=None, min_length=1, max_length=64)
     redirect_url: str | None = Field(default=None, max_length=1024)
     # Imported gold videos mixed in at the gold share (each gets a copy for this campaign).
-    gold_video_ids: list[int] = Field(default_factory=list, max_length=1000)
+    gold_video_ids: list[Id] = Field(default_factory=list, max_length=1000)
 
 
 class CampaignPatch(BaseModel):
@@ -51,7 +51,7 @@ class CampaignOut(BaseModel):
     created_at: dt.datetime
     link: str
     video_ids: list[int]
-    gold_video_ids: list[int]
+    gold_video_ids: list[Id]
 
 
 class CampaignCreatedOut(CampaignOut):

@@ -231,6 +231,9 @@ export interface paths {
          * Export Dataset
          * @description ITTO layout or CSV as a zip, TAP-Vid as the .pkl, streamed as it is written.
          *
+         *     ``unconfirmed=omit`` leaves out the frames an assist proposed and nobody confirmed (not
+         *     visible in the arrays and listed as ``unlabelled_frames`` in the ITTO sidecar, no CSV row).
+         *
          *     Which tracks were left out (no revision for the policy) is in the ``export.json`` of the zips
          *     and, for every format, in the ``X-Tracklabel-Skipped-Tracks`` header (a count).
          */
@@ -252,7 +255,8 @@ export interface paths {
         };
         /**
          * Dataset Stats
-         * @description The paper's dataset statistics for the whole dataset and per video (METRICS.md).
+         * @description The paper's dataset statistics for the whole dataset and per video (METRICS.md), with
+         *     the frames per provenance; ``unconfirmed=omit`` leaves unconfirmed proposals out.
          */
         get: operations["dataset_stats_api_datasets__dataset_id__stats_get"];
         put?: never;
@@ -483,6 +487,29 @@ export interface paths {
         get: operations["get_assignment_api_refine_assignments__lease_id__get"];
         put?: never;
         post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/refine/assignments/{lease_id}/assist": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Assist
+         * @description Positions proposed for every frame of the span: ``proposed`` (machine-made until a
+         *     person confirms them), ``uncertain`` (the forward–backward check failed: no position),
+         *     ``not_filled`` (a hidden keyframe ends the sub-span). Only for the refiner holding the
+         *     track, where the queue has assist enabled.
+         */
+        post: operations["assist_api_refine_assignments__lease_id__assist_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -782,7 +809,11 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        /** Get Video */
+        /**
+         * Get Video
+         * @description Staff only: a crowd worker's assignment carries what its page needs, and a video's
+         *     name, dataset and source would tell a worker which videos are gold.
+         */
         get: operations["get_video_api_videos__video_id__get"];
         put?: never;
         post?: never;
@@ -844,6 +875,10 @@ export interface paths {
         /**
          * Import Masks
          * @description Upload a .zip of ``<frame>.png`` masks (pixel value = object id, 0 = background).
+         *
+         *     A re-import without a file for a frame that has objects now answers 409
+         *     (``masks_not_covering``, naming the frames) unless ``missing_frames`` is ``keep`` (those
+         *     frames keep their current masks) or ``clear`` (they become empty).
          */
         post: operations["import_masks_api_videos__video_id__masks_post"];
         delete?: never;
@@ -958,7 +993,8 @@ export interface paths {
         put?: never;
         /**
          * Sample Boxes
-         * @description Videos without masks: random points inside foreground / background boxes.
+         * @description Videos without masks: random points inside the foreground / background boxes drawn on
+         *     each query frame; a query frame without boxes of its own is refused.
          */
         post: operations["sample_boxes_api_videos__video_id__sampling_boxes_post"];
         delete?: never;
@@ -1167,6 +1203,35 @@ export interface components {
             task_id: number;
             video: components["schemas"]["VideoRef"];
         };
+        /**
+         * AssistIn
+         * @description The track's keyframes (the frames a person placed, with their visibility) and the span
+         *     to fill, from one keyframe to a later one; keyframes inside it split it.
+         */
+        AssistIn: {
+            /** End */
+            end: number;
+            /** Keyframes */
+            keyframes: components["schemas"]["KeyframeIn"][];
+            /** @default flow */
+            mode?: components["schemas"]["Mode"];
+            /** Start */
+            start: number;
+        };
+        /** AssistOut */
+        AssistOut: {
+            /** End */
+            end: number;
+            /** Frames */
+            frames: components["schemas"]["ProposedFrameOut"][];
+            mode: components["schemas"]["Mode"];
+            /** Not Filled */
+            not_filled: components["schemas"]["NotFilledOut"][];
+            /** Seconds */
+            seconds: number;
+            /** Start */
+            start: number;
+        };
         /** BorOut */
         BorOut: {
             /** Object Mean */
@@ -1182,25 +1247,13 @@ export interface components {
         };
         /** BoxSamplingIn */
         BoxSamplingIn: {
-            /** Background Boxes */
-            background_boxes?: [
-                number,
-                number,
-                number,
-                number
-            ][];
-            /** Foreground Boxes */
-            foreground_boxes?: [
-                number,
-                number,
-                number,
-                number
-            ][];
             /**
              * Foreground Share
              * @default 0.8
              */
             foreground_share?: number;
+            /** Frame Boxes */
+            frame_boxes?: components["schemas"]["FrameBoxesIn"][];
             /** N */
             n: number;
             /** Query Frames */
@@ -1222,6 +1275,10 @@ export interface components {
             created_at: string;
             /** Gold Share */
             gold_share: number;
+            /** Gold Tasks */
+            gold_tasks: number;
+            /** Gold Video Ids */
+            gold_video_ids: number[];
             /** Id */
             id: number;
             /** Lease Seconds */
@@ -1246,6 +1303,8 @@ export interface components {
             tracks: number;
             /** Video Ids */
             video_ids: number[];
+            /** Warnings */
+            warnings: string[];
         };
         /** CampaignIn */
         CampaignIn: {
@@ -1256,6 +1315,8 @@ export interface components {
              * @default 0
              */
             gold_share?: number;
+            /** Gold Video Ids */
+            gold_video_ids?: number[];
             /**
              * Lease Seconds
              * @default 1800
@@ -1289,6 +1350,8 @@ export interface components {
             created_at: string;
             /** Gold Share */
             gold_share: number;
+            /** Gold Video Ids */
+            gold_video_ids: number[];
             /** Id */
             id: number;
             /** Lease Seconds */
@@ -1393,6 +1456,7 @@ export interface components {
             /** Motion Bucket Labels */
             motion_bucket_labels: string[];
             overall: components["schemas"]["StatsOut"];
+            provenance_frames: components["schemas"]["ProvenanceFramesOut"];
             /**
              * Revision Policy
              * @enum {string}
@@ -1400,6 +1464,11 @@ export interface components {
             revision_policy: "accepted" | "newest" | "phase1" | "phase2" | "phase3";
             /** Skipped Tracks */
             skipped_tracks: number;
+            /**
+             * Unconfirmed
+             * @enum {string}
+             */
+            unconfirmed: "keep" | "omit";
             /** Videos */
             videos: components["schemas"]["VideoStatsOut"][];
         };
@@ -1458,6 +1527,28 @@ export interface components {
          * @enum {string}
          */
         ExportFormat: "itto" | "tapvid" | "csv";
+        /**
+         * FrameBoxesIn
+         * @description The boxes drawn on one query frame (objects move: each frame has its own).
+         */
+        FrameBoxesIn: {
+            /** Background */
+            background?: [
+                number,
+                number,
+                number,
+                number
+            ][];
+            /** Foreground */
+            foreground?: [
+                number,
+                number,
+                number,
+                number
+            ][];
+            /** Frame */
+            frame: number;
+        };
         /** GoldImportOut */
         GoldImportOut: {
             /** Dataset Id */
@@ -1574,6 +1665,17 @@ export interface components {
             /** Warnings */
             warnings: string[];
         };
+        /** KeyframeIn */
+        KeyframeIn: {
+            /** Frame */
+            frame: number;
+            /** Visible */
+            visible: boolean;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
         /** LoginIn */
         LoginIn: {
             /** Password */
@@ -1583,10 +1685,35 @@ export interface components {
         };
         /** MaskImportOut */
         MaskImportOut: {
+            /** Frames Cleared */
+            frames_cleared: number;
+            /** Frames Kept */
+            frames_kept: number;
             /** Frames With Masks */
             frames_with_masks: number;
             /** Objects */
             objects: components["schemas"]["ObjectOut"][];
+        };
+        /**
+         * MissingFrames
+         * @description What a re-import does with frames that have objects now but no file in the import:
+         *     refuse the import (the default), keep their current masks, or clear them.
+         * @enum {string}
+         */
+        MissingFrames: "refuse" | "keep" | "clear";
+        /**
+         * Mode
+         * @enum {string}
+         */
+        Mode: "linear" | "flow";
+        /** NotFilledOut */
+        NotFilledOut: {
+            /** End */
+            end: number;
+            /** Reason */
+            reason: string;
+            /** Start */
+            start: number;
         };
         /** ObjectOut */
         ObjectOut: {
@@ -1617,6 +1744,32 @@ export interface components {
             videos: components["schemas"]["VideoProgressOut"][];
             /** Workers */
             workers: components["schemas"]["WorkerProgressOut"][];
+        };
+        /** ProposedFrameOut */
+        ProposedFrameOut: {
+            /** Frame */
+            frame: number;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "keyframe" | "proposed" | "uncertain" | "not_filled";
+            /** X */
+            x: number | null;
+            /** Y */
+            y: number | null;
+        };
+        /**
+         * ProvenanceFramesOut
+         * @description Frames per provenance (tracklabel.tracks.provenance).
+         */
+        ProvenanceFramesOut: {
+            /** Confirmed */
+            confirmed: number;
+            /** Human */
+            human: number;
+            /** Unconfirmed */
+            unconfirmed: number;
         };
         /** QueryIn */
         QueryIn: {
@@ -1800,6 +1953,8 @@ export interface components {
         RefineAssignmentOut: {
             /** Base Revision Id */
             base_revision_id: number;
+            /** Confirmed Frames */
+            confirmed_frames: number[];
             /**
              * Expires At
              * Format: date-time
@@ -1811,6 +1966,8 @@ export interface components {
             id: number;
             /** Lease Seconds */
             lease_seconds: number;
+            /** Machine Frames */
+            machine_frames: number[];
             /** Phase */
             phase: number;
             /** Phase1 Spread */
@@ -2017,12 +2174,16 @@ export interface components {
         };
         /** RevisionIn */
         RevisionIn: {
+            /** Confirmed Frames */
+            confirmed_frames?: number[];
             /** Edited Frames */
             edited_frames?: number[];
             /** Editor Id */
             editor_id: string;
             /** Idempotency Key */
             idempotency_key: string;
+            /** Machine Frames */
+            machine_frames?: number[];
             /** Parent Id */
             parent_id: number;
             /** Points */
@@ -2289,6 +2450,13 @@ export interface components {
             /** Y */
             y: number;
         };
+        /**
+         * Unconfirmed
+         * @description What an export does with frames an assist proposed and nobody confirmed (the
+         *     ``--unconfirmed`` option and the ``unconfirmed`` query parameter).
+         * @enum {string}
+         */
+        Unconfirmed: "keep" | "omit";
         /** UserOut */
         UserOut: {
             /** Display Name */
@@ -2332,6 +2500,8 @@ export interface components {
         VideoProgressOut: {
             /** Active Leases */
             active_leases: number;
+            /** Gold */
+            gold: boolean;
             /** Name */
             name: string;
             /** Segments */
@@ -2378,6 +2548,7 @@ export interface components {
             name: string;
             /** Num Frames */
             num_frames: number;
+            provenance_frames: components["schemas"]["ProvenanceFramesOut"];
             /** Skipped Tracks */
             skipped_tracks: number;
             stats: components["schemas"]["StatsOut"];
@@ -3993,6 +4164,7 @@ export interface operations {
             query?: {
                 format?: components["schemas"]["ExportFormat"];
                 revision?: components["schemas"]["RevisionPolicy"];
+                unconfirmed?: components["schemas"]["Unconfirmed"];
             };
             header?: never;
             path: {
@@ -4099,6 +4271,7 @@ export interface operations {
         parameters: {
             query?: {
                 revision?: components["schemas"]["RevisionPolicy"];
+                unconfirmed?: components["schemas"]["Unconfirmed"];
             };
             header?: never;
             path: {
@@ -5590,6 +5763,113 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["RefineAssignmentOut"];
+                };
+            };
+            /** @description bad input */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not logged in */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not allowed */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description conflict with the current state */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description request body too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description unsupported file type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description malformed request */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description too many attempts; see Retry-After */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    assist_api_refine_assignments__lease_id__assist_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                lease_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["AssistIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["AssistOut"];
                 };
             };
             /** @description bad input */
@@ -7892,7 +8172,9 @@ export interface operations {
     };
     import_masks_api_videos__video_id__masks_post: {
         parameters: {
-            query?: never;
+            query?: {
+                missing_frames?: components["schemas"]["MissingFrames"];
+            };
             header?: never;
             path: {
                 video_id: number;
