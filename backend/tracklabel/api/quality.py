@@ -9,6 +9,7 @@ from fastapi.responses import Response
 from pydantic import BaseModel
 
 from tracklabel.api.deps import AdminUser, SessionDep
+from tracklabel.api.params import Id
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.gold import report
 from tracklabel.gold.quality import quality_report
@@ -121,7 +122,7 @@ SVG: dict[int | str, dict[str, Any]] = {200: {"content": {"image/svg+xml": {}}}}
 
 
 @router.get("/campaigns/{campaign_id}")
-def campaign_quality(campaign_id: int, _admin: AdminUser, session: SessionDep) -> QualityOut:
+def campaign_quality(campaign_id: Id, _admin: AdminUser, session: SessionDep) -> QualityOut:
     """The campaign's gold report (the shape of `tracklabel quality --format json`)."""
     c = campaigns.get_campaign(session, campaign_id)
     r = quality_report(session, "campaign", c.id, c.name)
@@ -129,7 +130,7 @@ def campaign_quality(campaign_id: int, _admin: AdminUser, session: SessionDep) -
 
 
 @router.get("/datasets/{dataset_id}")
-def dataset_quality(dataset_id: int, _admin: AdminUser, session: SessionDep) -> QualityOut:
+def dataset_quality(dataset_id: Id, _admin: AdminUser, session: SessionDep) -> QualityOut:
     """The report over every campaign that used this dataset's gold videos."""
     d = media_service.get_dataset(session, dataset_id)
     r = quality_report(session, "dataset", d.id, d.name)
@@ -137,14 +138,14 @@ def dataset_quality(dataset_id: int, _admin: AdminUser, session: SessionDep) -> 
 
 
 @router.get("/campaigns/{campaign_id}/plots/{plot}.svg", response_class=Response, responses=SVG)
-def campaign_plot(campaign_id: int, plot: str, _admin: AdminUser, session: SessionDep) -> Response:
+def campaign_plot(campaign_id: Id, plot: str, _admin: AdminUser, session: SessionDep) -> Response:
     """``histogram`` or ``error_by_offset`` as SVG."""
     c = campaigns.get_campaign(session, campaign_id)
     return _plot(quality_report(session, "campaign", c.id, c.name), plot)
 
 
 @router.get("/datasets/{dataset_id}/plots/{plot}.svg", response_class=Response, responses=SVG)
-def dataset_plot(dataset_id: int, plot: str, _admin: AdminUser, session: SessionDep) -> Response:
+def dataset_plot(dataset_id: Id, plot: str, _admin: AdminUser, session: SessionDep) -> Response:
     d = media_service.get_dataset(session, dataset_id)
     return _plot(quality_report(session, "dataset", d.id, d.name), plot)
 

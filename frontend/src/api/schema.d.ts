@@ -458,6 +458,83 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/quality/campaigns/{campaign_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Campaign Quality
+         * @description The campaign's gold report (the shape of `tracklabel quality --format json`).
+         */
+        get: operations["campaign_quality_api_quality_campaigns__campaign_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/quality/campaigns/{campaign_id}/plots/{plot}.svg": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Campaign Plot
+         * @description ``histogram`` or ``error_by_offset`` as SVG.
+         */
+        get: operations["campaign_plot_api_quality_campaigns__campaign_id__plots__plot__svg_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/quality/datasets/{dataset_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Dataset Quality
+         * @description The report over every campaign that used this dataset's gold videos.
+         */
+        get: operations["dataset_quality_api_quality_datasets__dataset_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/quality/datasets/{dataset_id}/plots/{plot}.svg": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Dataset Plot */
+        get: operations["dataset_plot_api_quality_datasets__dataset_id__plots__plot__svg_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/queries/{query_id}": {
         parameters: {
             query?: never;
@@ -1072,6 +1149,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/readyz": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Readyz
+         * @description Ready for traffic: the database answers, its schema is at the code's head revision and
+         *     the media directory is writable (for load balancers and orchestrators).
+         */
+        get: operations["readyz_readyz_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
 }
 export type webhooks = Record<string, never>;
 export interface components {
@@ -1112,6 +1210,48 @@ export interface components {
             display_name?: string | null;
             /** Is Active */
             is_active?: boolean | null;
+        };
+        /** AccuracyOut */
+        AccuracyOut: {
+            /** Both Visible */
+            both_visible: number;
+            confusion: components["schemas"]["ConfusionOut"];
+            /** False Hidden Rate */
+            false_hidden_rate: number | null;
+            /** False Visible Rate */
+            false_visible_rate: number | null;
+            /** Frames */
+            frames: number;
+            /** Gt Visible */
+            gt_visible: number;
+            /** Mean Error */
+            mean_error: number | null;
+            /** Median Error */
+            median_error: number | null;
+            /** P90 Error */
+            p90_error: number | null;
+            /** Visibility Accuracy */
+            visibility_accuracy: number | null;
+            /** Within */
+            within: {
+                [key: string]: number | null;
+            };
+            /** Within Of Visible */
+            within_of_visible: {
+                [key: string]: number | null;
+            };
+        };
+        /** AnnotatorOut */
+        AnnotatorOut: {
+            accuracy: components["schemas"]["AccuracyOut"];
+            /** Name */
+            name: string;
+            /** Phase */
+            phase: number;
+            /** Units */
+            units: number;
+            /** User Id */
+            user_id: number;
         };
         /** AnswerIn */
         AnswerIn: {
@@ -1420,6 +1560,11 @@ export interface components {
             /** Moved Px */
             moved_px: (number | null)[];
         };
+        /** ConfusionOut */
+        ConfusionOut: {
+            gt_hidden: components["schemas"]["VisCounts"];
+            gt_visible: components["schemas"]["VisCounts"];
+        };
         /** DatasetIn */
         DatasetIn: {
             /** Name */
@@ -1590,6 +1735,18 @@ export interface components {
             /** Width */
             width: number;
         };
+        /** GoldVideoScoreOut */
+        GoldVideoScoreOut: {
+            accuracy: components["schemas"]["AccuracyOut"];
+            /** Name */
+            name: string;
+            /** Phase */
+            phase: number;
+            /** Tracks */
+            tracks: number;
+            /** Video Id */
+            video_id: number;
+        };
         /** HeartbeatOut */
         HeartbeatOut: {
             /**
@@ -1736,6 +1893,54 @@ export interface components {
             /** Name */
             name: string;
         };
+        /** OffsetRow */
+        OffsetRow: {
+            /** Frames */
+            frames: number;
+            /** Mean Error */
+            mean_error: number;
+            /** Offset */
+            offset: number;
+            /** Within 2 Of Visible */
+            within_2_of_visible: number;
+        };
+        /** PaperFigures */
+        PaperFigures: {
+            /** Mean Error */
+            mean_error: number;
+            /** Within 2 */
+            within_2: number;
+        };
+        /** PaperRow */
+        PaperRow: {
+            /** Mean Error */
+            mean_error: number | null;
+            /** Name */
+            name: string;
+            /** Paper Mean Error */
+            paper_mean_error: number;
+            /** Paper Within 2 */
+            paper_within_2: number;
+            /** Phase */
+            phase: number;
+            /** Within 2 */
+            within_2: number | null;
+        };
+        /** PhaseOut */
+        PhaseOut: {
+            accuracy: components["schemas"]["AccuracyOut"];
+            /** Error By Offset */
+            error_by_offset: components["schemas"]["OffsetRow"][];
+            /** Histogram */
+            histogram: number[];
+            /** Name */
+            name: string;
+            paper: components["schemas"]["PaperFigures"] | null;
+            /** Phase */
+            phase: number;
+            /** Tracks */
+            tracks: number;
+        };
         /** ProgressOut */
         ProgressOut: {
             /** Campaign Id */
@@ -1770,6 +1975,27 @@ export interface components {
             human: number;
             /** Unconfirmed */
             unconfirmed: number;
+        };
+        /** QualityOut */
+        QualityOut: {
+            /** Annotators */
+            annotators: components["schemas"]["AnnotatorOut"][];
+            /** Gold Tracks */
+            gold_tracks: number;
+            /** Histogram Edges */
+            histogram_edges: (number | null)[];
+            overall: components["schemas"]["AccuracyOut"];
+            /** Paper Table */
+            paper_table: components["schemas"]["PaperRow"][];
+            /** Phases */
+            phases: components["schemas"]["PhaseOut"][];
+            scope: components["schemas"]["ScopeOut"];
+            /** Tapvid Within 2 */
+            tapvid_within_2: number;
+            /** Thresholds */
+            thresholds: number[];
+            /** Videos */
+            videos: components["schemas"]["GoldVideoScoreOut"][];
         };
         /** QueryIn */
         QueryIn: {
@@ -2361,6 +2587,15 @@ export interface components {
             /** Viewed Frames */
             viewed_frames: number;
         };
+        /** ScopeOut */
+        ScopeOut: {
+            /** Id */
+            id: number;
+            /** Kind */
+            kind: string;
+            /** Name */
+            name: string;
+        };
         /** SessionOut */
         SessionOut: {
             /** Csrf Token */
@@ -2557,6 +2792,13 @@ export interface components {
             /** Width */
             width: number;
         };
+        /** VisCounts */
+        VisCounts: {
+            /** Hidden */
+            hidden: number;
+            /** Visible */
+            visible: number;
+        };
         /** WorkerIn */
         WorkerIn: {
             /** Display Name */
@@ -2586,6 +2828,14 @@ export interface components {
             display_name: string;
             /** External Id */
             external_id: string | null;
+            /** Gold Frames */
+            gold_frames: number;
+            /** Gold Mean Error */
+            gold_mean_error: number | null;
+            /** Gold Visibility Accuracy */
+            gold_visibility_accuracy: number | null;
+            /** Gold Within 2 */
+            gold_within_2: number | null;
             /** Median Seconds Per Answer */
             median_seconds_per_answer: number | null;
             /** Platform */
@@ -5452,6 +5702,420 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["EnterOut"];
+                };
+            };
+            /** @description bad input */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not logged in */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not allowed */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description conflict with the current state */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description request body too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description unsupported file type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description malformed request */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description too many attempts; see Retry-After */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    campaign_quality_api_quality_campaigns__campaign_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                campaign_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["QualityOut"];
+                };
+            };
+            /** @description bad input */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not logged in */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not allowed */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description conflict with the current state */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description request body too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description unsupported file type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description malformed request */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description too many attempts; see Retry-After */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    campaign_plot_api_quality_campaigns__campaign_id__plots__plot__svg_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                campaign_id: number;
+                plot: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "image/svg+xml": unknown;
+                };
+            };
+            /** @description bad input */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not logged in */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not allowed */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description conflict with the current state */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description request body too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description unsupported file type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description malformed request */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description too many attempts; see Retry-After */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    dataset_quality_api_quality_datasets__dataset_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                dataset_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["QualityOut"];
+                };
+            };
+            /** @description bad input */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not logged in */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not allowed */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description conflict with the current state */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description request body too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description unsupported file type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description malformed request */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description too many attempts; see Retry-After */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    dataset_plot_api_quality_datasets__dataset_id__plots__plot__svg_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                dataset_id: number;
+                plot: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "image/svg+xml": unknown;
                 };
             };
             /** @description bad input */
@@ -9526,6 +10190,114 @@ export interface operations {
                 content: {
                     "application/json": components["schemas"]["ErrorOut"];
                 };
+            };
+        };
+    };
+    readyz_readyz_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": unknown;
+                };
+            };
+            /** @description bad input */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not logged in */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not allowed */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description conflict with the current state */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description request body too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description unsupported file type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description malformed request */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description too many attempts; see Retry-After */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description not ready: see which check failed */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
             };
         };
     };
