@@ -110,7 +110,7 @@ async def get_frame(video_id: Id, t: FrameIndex, request: Request, store: StoreD
 
 
 @router.get("/{video_id}/frame-access", include_in_schema=False, status_code=204)
-async def frame_access(video_id: int, request: Request, store: StoreDep) -> Response:
+async def frame_access(video_id: Id, request: Request, store: StoreDep) -> Response:
     """For the reverse proxy (deploy/nginx.conf), which serves frames itself: may this session
     see this video's frames, and where are they? 204 with the folder (relative to the media
     directory) and the files' extension. Refusals are 401 or 403 (nginx's auth_request passes
