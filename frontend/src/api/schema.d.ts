@@ -2231,6 +2231,8 @@ export interface components {
             machine_frames: number[];
             /** Phase */
             phase: number;
+            /** Phase1 Answers */
+            phase1_answers: number[] | null;
             /** Phase1 Spread */
             phase1_spread: (number | null)[] | null;
             /** Points */
