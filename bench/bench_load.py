@@ -32,6 +32,7 @@ import json
 import os
 import random
 import shutil
+import signal
 import socket
 import statistics
 import subprocess
@@ -365,7 +366,8 @@ def seed(url: str, media: Path, synth_dir: Path) -> Seeded:
             queue = refine_service.create_queue(
                 s, refine_service.QueueSpec(f"load-{n}", lease_seconds=3600), None
             )
-            refine_service.enqueue(s, queue, track_ids=refined)
+            if refined:
+                refine_service.enqueue(s, queue, track_ids=refined)
             steps.append(Step(n, c.id, token, queue.id, refiners[:n_refiners]))
     db.dispose()
     return Seeded(vid, key, steps)
@@ -599,6 +601,9 @@ def crossing(results: list[tuple[int, Window]]) -> str:
 
 
 def main() -> int:
+    # Stopped from outside: still stop the servers (they run in process groups of their own)
+    # and drop the databases.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     print(f"uptime: {subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")
     summary = []
     ok = True

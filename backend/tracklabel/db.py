@@ -197,21 +197,25 @@ class Database:
         self.engine.dispose()
 
 
-def lock_row(session: Session, table: str, row_id: int) -> None:
+def lock_row(session: Session, table: str, row_id: int, *, skip_locked: bool = False) -> bool:
     """Hold row ``row_id`` of ``table`` until the transaction ends, so that checks made after
     this call stay true until the writes that follow them commit, in every app process.
 
     Postgres locks the row (``FOR NO KEY UPDATE``: inserts whose foreign keys point at it
-    go on). SQLite has no row locks, and its reads before a transaction's first write see an
-    older state: a no-op update takes the database's write lock, which serialises every
-    writer, and opens the transaction, so the reads after it see the latest commits.
+    go on); with ``skip_locked``, a row another transaction holds is not waited for and
+    False is returned. SQLite has no row locks, and its reads before a transaction's first
+    write see an older state: a no-op update takes the database's write lock, which
+    serialises every writer, and opens the transaction, so the reads after it see the latest
+    commits (there is nothing to skip: the lock is the whole database's, and it is ours).
     """
     if session.get_bind().dialect.name == "sqlite":
         session.execute(text(f"UPDATE {table} SET id = id WHERE id = :id"), {"id": row_id})
-    else:
-        session.execute(
-            text(f"SELECT id FROM {table} WHERE id = :id FOR NO KEY UPDATE"), {"id": row_id}
-        )
+        return True
+    skip = " SKIP LOCKED" if skip_locked else ""
+    found = session.execute(
+        text(f"SELECT id FROM {table} WHERE id = :id FOR NO KEY UPDATE{skip}"), {"id": row_id}
+    ).first()
+    return found is not None or not skip_locked
 
 
 def on_rollback(session: Session, callback: Callable[[], None]) -> None:

@@ -166,9 +166,11 @@ def lock_track(session: Session, track_id: int) -> None:
     lock_row(session, "tracks", track_id)
 
 
-def lock_task(session: Session, task_id: int) -> Task | None:
-    """The task, held for slot checks: live leases are counted and added one at a time."""
-    lock_row(session, "tasks", task_id)
+def lock_task(session: Session, task_id: int, *, skip_locked: bool = False) -> Task | None:
+    """The task, held for slot checks: live leases are counted and added one at a time.
+    With ``skip_locked``, None when another claim holds it right now (Postgres)."""
+    if not lock_row(session, "tasks", task_id, skip_locked=skip_locked):
+        return None
     return session.get(Task, task_id, populate_existing=True)
 
 

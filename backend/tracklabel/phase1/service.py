@@ -77,16 +77,24 @@ def _claim(session: Session, campaign_id: int, user_id: int) -> int | None:
         )
     if campaign.status != "active":
         raise Conflict("this campaign is paused; please come back later", code="paused")
-    # Under contention a batch of candidates can fill up while we wait for their locks:
-    # look again past the ones tried until none is left.
+    # Many workers ask at once, and all see the same first candidates: a task another claim
+    # holds right now is passed over, not waited for (else every claim would queue behind
+    # the one before, on each candidate in turn, holding a database connection all along).
+    # Look again past the ones tried until none is left; then wait for those passed over.
     tried: set[int] = set()
+    busy: list[int] = []
     gold = assign.wants_gold(campaign.gold_share)  # drawn once per new assignment
     while candidates := assign.candidates(session, campaign, user_id, now, tried, gold):
         for candidate in candidates:
             tried.add(candidate.id)
-            task = repository.lock_task(session, candidate.id)
-            if task is None or repository.live_lease_count(session, task.id, now) >= task.slots:
-                continue
+            task = repository.lock_task(session, candidate.id, skip_locked=True)
+            if task is None:
+                busy.append(candidate.id)
+            elif repository.live_lease_count(session, task.id, now) < task.slots:
+                return _new_lease(session, task, user_id, campaign, now)
+    for task_id in busy:
+        task = repository.lock_task(session, task_id)
+        if task is not None and repository.live_lease_count(session, task.id, now) < task.slots:
             return _new_lease(session, task, user_id, campaign, now)
     return None
 
