@@ -445,9 +445,14 @@ def static_server(root: Path, tmp: Path) -> Iterator[tuple[str, int]]:
 
 
 async def _saturate(
-    ports: list[int], paths: list[str], headers: dict[str, str], warm_up: bool = False
+    ports: list[int],
+    paths: list[str],
+    sizes: list[int],
+    headers: dict[str, str],
+    warm_up: bool = False,
 ) -> float:
-    """Frame GETs per second, back to back on FRAME_CONNECTIONS connections."""
+    """Frame GETs per second, back to back on FRAME_CONNECTIONS connections; each answer
+    must be the whole file (``sizes``)."""
     seconds = 1.0 if warm_up else FRAME_SECONDS
     stop = time.perf_counter() + seconds
     done = 0
@@ -459,7 +464,7 @@ async def _saturate(
         try:
             while time.perf_counter() < stop:
                 r = await conn.request("GET", paths[k % len(paths)])
-                if r.status != 200:
+                if r.status != 200 or len(r.body) != sizes[k % len(paths)]:
                     raise RuntimeError(f"frame GET answered {r.status}: {r.body[:200]!r}")
                 done += 1
                 k += 1
@@ -496,15 +501,16 @@ def frames_vs_static(ports: list[int], seeded: Seeded, media: Path, tmp: Path) -
     files = [store.frame_path(seeded.storage_key, t) for t in range(FRAMES)]
     static_paths = ["/" + str(f.relative_to(media)) for f in files]
     app_paths = [f"/api/videos/{seeded.video_id}/frames/{t}" for t in range(FRAMES)]
-    size = statistics.mean(f.stat().st_size for f in files)
+    sizes = [f.stat().st_size for f in files]
+    size = statistics.mean(sizes)
     headers = asyncio.run(_frame_user(ports[0], seeded.steps[0]))
     rates: dict[str, list[float]] = {"app": [], "static": []}
     with static_server(media, tmp) as (name, static_port):
-        asyncio.run(_saturate(ports, app_paths, headers, warm_up=True))
-        asyncio.run(_saturate([static_port], static_paths, {}, warm_up=True))
+        asyncio.run(_saturate(ports, app_paths, sizes, headers, warm_up=True))
+        asyncio.run(_saturate([static_port], static_paths, sizes, {}, warm_up=True))
         for _ in range(FRAME_ROUNDS):  # alternating, so a neighbour's burst hits both alike
-            rates["app"].append(asyncio.run(_saturate(ports, app_paths, headers)))
-            rates["static"].append(asyncio.run(_saturate([static_port], static_paths, {})))
+            rates["app"].append(asyncio.run(_saturate(ports, app_paths, sizes, headers)))
+            rates["static"].append(asyncio.run(_saturate([static_port], static_paths, sizes, {})))
     app, static = statistics.median(rates["app"]), statistics.median(rates["static"])
     return {"server": name, "app": app, "static": static, "ratio": app / static, "kb": size / 1000}
 
@@ -568,6 +574,8 @@ def run_target(target: str) -> tuple[list[tuple[int, Window]], dict[str, Any]]:
             for kind in sorted(w.kinds):
                 print(_line(kind, w.kinds[kind]), flush=True)
             results.append((step.workers, w))
+        if log and (tmp / "error.log").exists():
+            shutil.copy(tmp / "error.log", Path(log) / f"{target}-nginx-error.log")
         frames = frames_vs_static(ports, seeded, media, tmp)
         print(
             f"{target}: frame GETs at saturation ({FRAME_CONNECTIONS} connections, "
