@@ -26,14 +26,15 @@ test("an admin creates, disables and re-enables a refiner in the UI", async ({ p
   await expect(row).toContainText("Refiner");
   await expect(row).toContainText("Active");
 
-  // The refiner logs in elsewhere.
+  // The refiner logs in elsewhere and lands on their refinement home.
   const other = await browser.newContext({ baseURL, storageState: { cookies: [], origins: [] } });
   const r = await other.newPage();
   await r.goto("/login");
   await r.getByLabel("Username").fill(username);
   await r.getByLabel("Password").fill(password);
   await r.getByRole("button", { name: "Log in" }).click();
-  await expect(r.getByRole("heading", { name: "Welcome, Rita Refiner" })).toBeVisible();
+  await expect(r.getByRole("heading", { name: "Refinement", level: 1 })).toBeVisible();
+  await expect(r.getByRole("banner")).toContainText("Rita Refiner");
 
   // Disable: the question first, then it is done.
   await row.getByRole("button", { name: "Disable Rita Refiner" }).click();
@@ -54,7 +55,8 @@ test("an admin creates, disables and re-enables a refiner in the UI", async ({ p
   await row.getByRole("button", { name: "Re-enable Rita Refiner" }).click();
   await expect(row).toContainText("Active");
   await r.getByRole("button", { name: "Log in" }).click();
-  await expect(r.getByRole("heading", { name: "Welcome, Rita Refiner" })).toBeVisible();
+  await expect(r.getByRole("heading", { name: "Refinement", level: 1 })).toBeVisible();
+  await expect(r.getByRole("banner")).toContainText("Rita Refiner");
   await other.close();
 
   // A worker with a personal link, listed with it; the admin cannot disable themselves.
