@@ -22,11 +22,29 @@ _VENV_CLI = ROOT / ".venv" / "bin" / "tracklabel"
 CLI = [str(_VENV_CLI)] if _VENV_CLI.exists() else [sys.executable, "-m", "tracklabel.cli"]
 
 
+_last_port = [0]
+
+
 def free_port() -> int:
-    """A port nothing listens on now (the kernel's pick among the ephemeral ones)."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+    """A port nothing listens on now: the kernel's pick among the ephemeral ones, or the first
+    free one of ``TRACKLABEL_TEST_PORTS`` ("8850-8859") when set (a shared machine's share)."""
+    span = os.environ.get("TRACKLABEL_TEST_PORTS")
+    candidates = [0]
+    if span:
+        lo, _, hi = span.partition("-")
+        ports = list(range(int(lo), int(hi or lo) + 1))
+        # Round robin: a port just handed out may not be listened on yet.
+        start = (ports.index(_last_port[0]) + 1) % len(ports) if _last_port[0] in ports else 0
+        candidates = ports[start:] + ports[:start]
+    for candidate in candidates:
+        with socket.socket() as s:
+            try:
+                s.bind(("127.0.0.1", candidate))
+            except OSError:
+                continue
+            _last_port[0] = int(s.getsockname()[1])
+            return _last_port[0]
+    raise RuntimeError(f"no free port in TRACKLABEL_TEST_PORTS={span}")
 
 
 def wait_ready(base: str, path: str = "/healthz", timeout: float = 10.0) -> None:
