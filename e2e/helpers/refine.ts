@@ -1,6 +1,7 @@
-import { expect, request as playwrightRequest, type APIRequestContext, type Browser, type BrowserContext } from "@playwright/test";
+import { expect, request as playwrightRequest, type APIRequestContext, type Browser, type BrowserContext, type Page } from "@playwright/test";
 import { uniqueName } from "./api";
 import { createPhase1Fixture, type Phase1Fixture } from "./phase1";
+import { decodeCanvasStamp } from "./stamp";
 
 /**
  * Phase-2 test data through the real paths only: a synthetic clip (frame stamps on) with one
@@ -122,6 +123,7 @@ export interface StoredRevision {
   author: string | null;
   parent_id: number | null;
   points: [number, number, boolean][];
+  meta: Record<string, unknown>;
 }
 
 /** Every revision of a track, oldest first (admin API). */
@@ -129,4 +131,44 @@ export async function revisionsOf(request: APIRequestContext, trackId: number): 
   const r = await request.get(`/api/tracks/${String(trackId)}/revisions`);
   expect(r.status()).toBe(200);
   return (await r.json()) as StoredRevision[];
+}
+
+// The refiner's player, driven the way a refiner does it (refine.spec.ts, assist.spec.ts).
+
+export const PLAYER = "canvas.player-canvas";
+/** Positions live on a 1/256-px grid (exact in float32): the same rule the player applies. */
+export const q = (v: number) => Math.round(v * 256) / 256;
+
+/** The refiner's home: start (or continue) the fixture's queue. */
+export function queueButton(page: Page, fx: RefineFixture) {
+  return page.getByRole("row").filter({ hasText: fx.queueName }).getByRole("button");
+}
+
+export async function openFirstTrack(page: Page, fx: RefineFixture): Promise<void> {
+  await page.goto("/");
+  await queueButton(page, fx).click();
+  // The first frame of a track decodes before anything else; a loaded machine may take a while.
+  await expect(page.locator(PLAYER)).toHaveAttribute("data-frame", "0", { timeout: 20_000 });
+}
+
+export async function expectFrame(page: Page, t: number): Promise<void> {
+  await expect(page.locator(PLAYER)).toHaveAttribute("data-frame", String(t));
+  expect(await decodeCanvasStamp(page.locator(PLAYER))).toBe(t);
+}
+
+export async function pointShown(page: Page): Promise<[number, number, boolean]> {
+  const d = await page.locator(PLAYER).evaluate((el) => ({ ...(el as HTMLCanvasElement).dataset }));
+  return [Number(d.pointX), Number(d.pointY), d.pointVisible === "true"];
+}
+
+export async function waitSaved(page: Page): Promise<void> {
+  await expect(page.getByTestId("save-status")).toHaveText("Saved", { timeout: 10_000 });
+}
+
+/** Press `key` until the player shows frame `t`. */
+export async function stepTo(page: Page, t: number): Promise<void> {
+  const now = Number(await page.locator(PLAYER).getAttribute("data-frame"));
+  const key = t > now ? "d" : "a";
+  for (let i = 0; i < Math.abs(t - now); i++) await page.keyboard.press(key);
+  await expectFrame(page, t);
 }

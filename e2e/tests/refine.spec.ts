@@ -1,51 +1,25 @@
-import { expect, test, type Page } from "@playwright/test";
+import { expect, test } from "@playwright/test";
 import { canvasTransform, clientToVideo, videoToClient } from "../helpers/phase1";
-import { createRefineFixture, refinerContext, revisionsOf, type RefineFixture } from "../helpers/refine";
-import { decodeCanvasStamp } from "../helpers/stamp";
+import {
+  PLAYER,
+  createRefineFixture,
+  expectFrame,
+  openFirstTrack,
+  pointShown,
+  q,
+  queueButton,
+  refinerContext,
+  revisionsOf,
+  stepTo,
+  waitSaved,
+  type RefineFixture,
+} from "../helpers/refine";
 
 /**
  * Phase 2 in real Chromium, on a synthetic clip whose frames carry their index as a stamp: a
  * refiner opens a track and edits it with the keyboard and the mouse; the stored revisions must
  * hold exactly what was done. Two browsers on one track, edits offline, submit, phase 3.
  */
-
-const PLAYER = "canvas.player-canvas";
-/** Positions live on a 1/256-px grid (exact in float32): the same rule the player applies. */
-const q = (v: number) => Math.round(v * 256) / 256;
-
-/** The refiner's home: start (or continue) the fixture's queue. */
-function queueButton(page: Page, fx: RefineFixture) {
-  return page.getByRole("row").filter({ hasText: fx.queueName }).getByRole("button");
-}
-
-async function openFirstTrack(page: Page, fx: RefineFixture): Promise<void> {
-  await page.goto("/");
-  await queueButton(page, fx).click();
-  // The first frame of a track decodes before anything else; a loaded machine may take a while.
-  await expect(page.locator(PLAYER)).toHaveAttribute("data-frame", "0", { timeout: 20_000 });
-}
-
-async function expectFrame(page: Page, t: number): Promise<void> {
-  await expect(page.locator(PLAYER)).toHaveAttribute("data-frame", String(t));
-  expect(await decodeCanvasStamp(page.locator(PLAYER))).toBe(t);
-}
-
-async function pointShown(page: Page): Promise<[number, number, boolean]> {
-  const d = await page.locator(PLAYER).evaluate((el) => ({ ...(el as HTMLCanvasElement).dataset }));
-  return [Number(d.pointX), Number(d.pointY), d.pointVisible === "true"];
-}
-
-async function waitSaved(page: Page): Promise<void> {
-  await expect(page.getByTestId("save-status")).toHaveText("Saved", { timeout: 10_000 });
-}
-
-/** Press `key` until the player shows frame `t`. */
-async function stepTo(page: Page, t: number): Promise<void> {
-  const now = Number(await page.locator(PLAYER).getAttribute("data-frame"));
-  const key = t > now ? "d" : "a";
-  for (let i = 0; i < Math.abs(t - now); i++) await page.keyboard.press(key);
-  await expectFrame(page, t);
-}
 
 function f32(v: number): number {
   return Math.fround(v);

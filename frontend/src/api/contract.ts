@@ -64,6 +64,8 @@ export const checks = [
   contract<Reads<S["RefineAssignmentOut"], refine.RefineAssignment>>(),
   contract<Sends<refine.RevisionSave, S["RevisionIn"]>>(),
   contract<Reads<S["SavedRevisionOut"], refine.SavedRevision>>(),
+  contract<Sends<refine.AssistBody, S["AssistIn"]>>(),
+  contract<Reads<S["AssistOut"], refine.AssistAnswer>>(),
   contract<Reads<S["RefineSubmitOut"], { revision_id: number; phase3_queued: boolean }>>(),
   contract<Reads<S["RefinerHomeOut"], refine.RefinerHome>>(),
   contract<Reads<S["QueueOut"], refine.RefineQueue>>(),

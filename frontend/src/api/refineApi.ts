@@ -40,6 +40,9 @@ export interface RefineAssignment {
   base_revision_id: number;
   head_revision_id: number;
   points: WirePoint[];
+  /** The head's provenance: unconfirmed and confirmed assist proposals (the rest is human). */
+  machine_frames: number[];
+  confirmed_frames: number[];
   viewed: ViewedRange[];
   phase1_spread: (number | null)[] | null;
   phase1_answers: number[] | null;
@@ -56,6 +59,26 @@ export interface RevisionSave {
   points: [number | null, number | null, boolean][];
   viewed: [number, number][];
   edited_frames: number[];
+  machine_frames: number[];
+  confirmed_frames: number[];
+}
+
+export type AssistMode = "linear" | "flow";
+
+export interface AssistBody {
+  keyframes: { frame: number; x: number; y: number; visible: boolean }[];
+  start: number;
+  end: number;
+  mode: AssistMode;
+}
+
+export interface AssistAnswer {
+  start: number;
+  end: number;
+  mode: AssistMode;
+  frames: { frame: number; x: number | null; y: number | null; status: "keyframe" | "proposed" | "uncertain" | "not_filled" }[];
+  not_filled: { start: number; end: number; reason: string }[];
+  seconds: number;
 }
 
 export interface SavedRevision {
@@ -228,6 +251,9 @@ export const refineApi = {
     }),
   save: (leaseId: number, body: RevisionSave) =>
     request<SavedRevision>(`/api/refine/assignments/${enc(leaseId)}/revisions`, { method: "POST", body }),
+  /** Positions proposed for a span between two keyframes (403 assist_disabled unless the queue allows it). */
+  assist: (leaseId: number, body: AssistBody) =>
+    request<AssistAnswer>(`/api/refine/assignments/${enc(leaseId)}/assist`, { method: "POST", body }),
   submit: (leaseId: number, revisionId: number, viewed: [number, number][]) =>
     request<{ revision_id: number; phase3_queued: boolean }>(`/api/refine/assignments/${enc(leaseId)}/submit`, {
       method: "POST",

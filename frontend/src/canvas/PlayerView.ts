@@ -4,6 +4,7 @@ import { clampFrameIndex, clickAnswer, videoToCanvas, type Point, type Size } fr
 import { bindGestures, type GestureState } from "./gestures";
 import { drawBBox, drawLoupe, loupePlacement } from "./marks";
 import { playerProbe } from "./playerProbe";
+import { provenanceName } from "../refine/provenance";
 import { drawTrack, type DrawnTrack } from "./trackDraw";
 import { ZoomView } from "./ZoomView";
 
@@ -415,11 +416,13 @@ export class PlayerView {
       delete d.pointX;
       delete d.pointY;
       delete d.pointVisible;
+      delete d.pointProvenance;
       return;
     }
     d.pointX = String(sel.xs[t]);
     d.pointY = String(sel.ys[t]);
     d.pointVisible = String(sel.vis[t] === 1);
+    d.pointProvenance = provenanceName(sel.provenance?.[t]);
   }
 
   private setWaiting(waiting: boolean): void {

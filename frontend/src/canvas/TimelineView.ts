@@ -15,6 +15,8 @@ export interface TimelineRow {
   kind: "cells" | "bars";
   /** cells: the colour of frame t, or null for nothing. */
   colour?: (t: number) => string | null;
+  /** cells: stripe frame t's cell (drawn apart from a plain one, not by colour alone). */
+  hatch?: (t: number) => boolean;
   /** bars: the bar height of frame t in [0, 1] (null: none) and its colour. */
   value?: (t: number) => number | null;
   barColour?: string;
@@ -195,6 +197,7 @@ export class TimelineView {
           if (c === null) continue;
           ctx.fillStyle = c;
           ctx.fillRect(x0, y, x1 - x0, h);
+          if (row.hatch?.(t)) hatchCell(ctx, x0, y, x1 - x0, h, k);
         } else {
           const v = row.value?.(t) ?? null;
           if (v === null || !(v > 0)) continue;
@@ -216,4 +219,23 @@ export class TimelineView {
       ctx.fill();
     }
   }
+}
+
+/** Dark diagonal stripes over one cell. */
+function hatchCell(ctx: CanvasRenderingContext2D, x: number, y: number, w: number, h: number, k: number): void {
+  const gap = 4 * k;
+  ctx.save();
+  ctx.beginPath();
+  ctx.rect(x, y, w, h);
+  ctx.clip();
+  ctx.strokeStyle = "rgba(10,12,16,0.75)";
+  ctx.lineWidth = 1.25 * k;
+  ctx.beginPath();
+  // Stripes on a grid fixed to the canvas (x + y = n·gap), so neighbouring cells join up.
+  for (let s = Math.floor((x + y) / gap) * gap; s < x + w + y + h; s += gap) {
+    ctx.moveTo(s - y, y);
+    ctx.lineTo(s - y - h, y + h);
+  }
+  ctx.stroke();
+  ctx.restore();
 }

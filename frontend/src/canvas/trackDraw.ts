@@ -1,3 +1,4 @@
+import { PROVENANCE } from "../refine/provenance";
 import { videoToCanvas, type Point, type Viewport } from "./geometry";
 
 /**
@@ -5,6 +6,10 @@ import { videoToCanvas, type Point, type Viewport } from "./geometry";
  * the current frame — filled when visible, a hollow dashed ring when hidden — and a trail of
  * the neighbouring frames' visible positions, fading with distance. Shared by the refiner's
  * player, the review page and the admin's video page.
+ *
+ * An assist's unconfirmed proposal is drawn hollow (white fill, dashed outline, hollow trail
+ * dots): machine-made until a person confirms it. A frame assist could not fill gets a dashed
+ * warning ring around whatever point it holds.
  */
 
 /** One track as arrays indexed by frame (the editor's own arrays: no copies). */
@@ -15,8 +20,8 @@ export interface DrawnTrack {
   ys: ArrayLike<number>;
   /** 1 = visible. */
   vis: ArrayLike<number>;
-  /** Frames whose position is a proposal nobody confirmed (drawn apart), if any. */
-  proposed?: ArrayLike<number>;
+  /** Provenance codes per frame (refine/provenance.ts), if known: proposals are drawn apart. */
+  provenance?: ArrayLike<number>;
 }
 
 /** A track given as (x, y, visible) per frame, as arrays for drawing. */
@@ -81,18 +86,42 @@ export function drawTrack(ctx: CanvasRenderingContext2D, track: DrawnTrack, vp: 
       }
       if (f !== t) {
         ctx.globalAlpha = 0.3 + 0.6 * fade;
-        ctx.fillStyle = track.colour;
         ctx.beginPath();
-        ctx.arc(p.x, p.y, (o.selected ? 1.8 : 1.3) * dpr, 0, Math.PI * 2);
-        ctx.fill();
+        if (track.provenance?.[f] === PROVENANCE.unconfirmed) {
+          ctx.arc(p.x, p.y, (o.selected ? 2.4 : 1.8) * dpr, 0, Math.PI * 2);
+          ctx.lineWidth = 1 * dpr;
+          ctx.strokeStyle = track.colour;
+          ctx.stroke();
+        } else {
+          ctx.arc(p.x, p.y, (o.selected ? 1.8 : 1.3) * dpr, 0, Math.PI * 2);
+          ctx.fillStyle = track.colour;
+          ctx.fill();
+        }
       }
       prev = p;
     }
     ctx.globalAlpha = 1;
   }
   const p = videoToCanvas({ x: track.xs[t] ?? 0, y: track.ys[t] ?? 0 }, vp);
-  const proposed = track.proposed?.[t] === 1;
-  drawPointMark(ctx, p, track.vis[t] === 1, track.colour, dpr, o.selected, proposed);
+  const code = track.provenance?.[t];
+  if (code === PROVENANCE.notFilled) drawNotFilled(ctx, p, dpr);
+  drawPointMark(ctx, p, track.vis[t] === 1, track.colour, dpr, o.selected, code === PROVENANCE.unconfirmed);
+  ctx.restore();
+}
+
+export const NOT_FILLED_COLOUR = "#ff7a45";
+
+/** Assist had no position for this frame: a dashed square around the (unchecked) point. */
+function drawNotFilled(ctx: CanvasRenderingContext2D, p: Point, dpr: number): void {
+  const r = 11 * dpr;
+  ctx.save();
+  ctx.setLineDash([4 * dpr, 3 * dpr]);
+  ctx.lineWidth = 3.5 * dpr;
+  ctx.strokeStyle = "rgba(0,0,0,0.7)";
+  ctx.strokeRect(p.x - r, p.y - r, 2 * r, 2 * r);
+  ctx.lineWidth = 1.5 * dpr;
+  ctx.strokeStyle = NOT_FILLED_COLOUR;
+  ctx.strokeRect(p.x - r, p.y - r, 2 * r, 2 * r);
   ctx.restore();
 }
 

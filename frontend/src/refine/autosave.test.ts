@@ -25,7 +25,7 @@ const base: WirePoint[] = [
 ];
 
 function draft(): Draft {
-  return { leaseId: 7, editorId: "ed", parentId: 100, base, points: base, viewed: [], version: 0, savedVersion: 0, updatedAt: 0 };
+  return { leaseId: 7, editorId: "ed", parentId: 100, base, points: base, provenance: { machine_frames: [], confirmed_frames: [] }, viewed: [], version: 0, savedVersion: 0, updatedAt: 0 };
 }
 
 let nextRevision = 200;
@@ -177,5 +177,36 @@ describe("draft encoding", () => {
 
   it("finds the frames that differ from the base", () => {
     expect(editedFrames(base, [[1, 1, true], [2, 2, false], [3, 3.5, false]])).toEqual([1, 2]);
+  });
+});
+
+describe("provenance in the draft and the save", () => {
+  beforeEach(() => {
+    vi.useFakeTimers();
+  });
+  afterEach(() => {
+    vi.useRealTimers();
+  });
+
+  it("sends machine_frames / confirmed_frames and keeps the not-filled marks in the draft only", async () => {
+    const storage = memoryStorage();
+    const store = new DraftStore(storage);
+    const srv = server();
+    const a = new RefineAutosave({ draft: draft(), store, storage, save: srv.save, coalesceMs: 50 });
+    a.start();
+    a.changed([[1, 1, true], [5, 5, true], [3, 3, false]], [], { machine_frames: [1], confirmed_frames: [2], not_filled: [0] });
+    expect(store.load(7, "ed")?.provenance).toEqual({ machine_frames: [1], confirmed_frames: [2], not_filled: [0] });
+    await settle(50);
+    expect(srv.calls[0]).toMatchObject({ machine_frames: [1], confirmed_frames: [2] });
+    expect(srv.calls[0]).not.toHaveProperty("not_filled");
+    a.takeTheirs(300, base, { machine_frames: [], confirmed_frames: [1] });
+    expect(store.load(7, "ed")?.provenance).toEqual({ machine_frames: [], confirmed_frames: [1], not_filled: [] });
+  });
+
+  it("reads a draft written before assist as all human", () => {
+    const storage = memoryStorage();
+    const { provenance: _dropped, ...old } = draft();
+    storage.setItem("tracklabel:refine:draft:7:ed", JSON.stringify({ ...old, base: encodePoints(base), points: encodePoints(base) }));
+    expect(new DraftStore(storage).load(7, "ed")?.provenance).toEqual({ machine_frames: [], confirmed_frames: [], not_filled: [] });
   });
 });

@@ -3,6 +3,7 @@ import { ApiError, NetworkError } from "../api/errors";
 import { Outbox, type KeyValueStorage, type OutboxKind } from "../phase1/outbox";
 import { OutboxSender, type Failure, type SaveStatus, type Timers } from "../phase1/sender";
 import type { Draft, DraftStore } from "./draft";
+import { NO_PROVENANCE, type ProvenanceLists } from "./provenance";
 import type { WirePoint } from "./trackEditor";
 
 /**
@@ -73,6 +74,8 @@ export class RefineAutosave {
           points: d.points.map((p) => [p[0], p[1], p[2]]),
           viewed: d.viewed,
           edited_frames: editedFrames(d.base, d.points),
+          machine_frames: [...d.provenance.machine_frames],
+          confirmed_frames: [...d.provenance.confirmed_frames],
         });
         d.parentId = res.revision_id;
         d.savedVersion = Math.max(d.savedVersion, entry.version);
@@ -124,8 +127,9 @@ export class RefineAutosave {
   }
 
   /** The track changed: keep it at once, save it soon. */
-  changed(points: WirePoint[], viewed: [number, number][]): void {
+  changed(points: WirePoint[], viewed: [number, number][], provenance: ProvenanceLists = NO_PROVENANCE): void {
     this.d.points = points;
+    this.d.provenance = provenance;
     this.d.viewed = viewed;
     this.d.version += 1;
     this.persist();
@@ -150,10 +154,11 @@ export class RefineAutosave {
   }
 
   /** Resolve a conflict by taking the server's head (this version's unsaved edits are dropped). */
-  takeTheirs(headId: number, points: WirePoint[]): void {
+  takeTheirs(headId: number, points: WirePoint[], provenance: ProvenanceLists = NO_PROVENANCE): void {
     this.outbox.clear();
     this.d.parentId = headId;
     this.d.points = points;
+    this.d.provenance = provenance;
     this.d.version += 1;
     this.d.savedVersion = this.d.version;
     this.conflictInfo = null;

@@ -2,6 +2,7 @@ import { ApiError, NetworkError } from "../api/errors";
 import type { RefineAssignment } from "../api/refineApi";
 import type { KeyValueStorage } from "../phase1/outbox";
 import { newIdempotencyKey } from "../phase1/outbox";
+import { frameList } from "./provenance";
 import { DraftStore, adoptEditorId, editorIdFor, type Draft } from "./draft";
 
 /**
@@ -78,6 +79,8 @@ export async function bootPlayer(leaseId: number, deps: PlayerBootDeps): Promise
     parentId: assignment.head_revision_id,
     base: draft?.base.length === assignment.points.length ? draft.base : assignment.points,
     points: assignment.points,
+    // frameList: an assignment remembered before assist existed has no provenance lists.
+    provenance: { machine_frames: frameList(assignment.machine_frames), confirmed_frames: frameList(assignment.confirmed_frames), not_filled: [] },
     // Frames viewed under this lease: the server's, and any this tab had not sent yet.
     viewed: [...assignment.viewed, ...(draft?.viewed ?? [])].map(([a, b]) => [a, b]),
     version: 0,

@@ -1,10 +1,12 @@
 import type { KeyValueStorage } from "../phase1/outbox";
+import { NO_PROVENANCE, frameList, type ProvenanceLists } from "./provenance";
 import type { WirePoint } from "./trackEditor";
 
 /**
  * The refiner's draft, kept in the browser at every change so that nothing is lost to a reload,
  * a crash or a network outage: the points as they are now, where this pass started, which
- * revision the next save goes on top of, and the frames viewed. One draft per lease and editor
+ * revision the next save goes on top of, the frames viewed and each frame's provenance (assist
+ * proposals, confirmed or not, and frames assist left unfilled). One draft per lease and editor
  * (a browser tab: its id lives in sessionStorage, which survives a reload of that tab).
  *
  * Points are stored as base64 of float32 (x, y, visible) triples: a 1,000-frame track is 16 kB
@@ -19,6 +21,8 @@ export interface Draft {
   /** Where this pass started (the head when the track was opened). */
   base: WirePoint[];
   points: WirePoint[];
+  /** Provenance of `points` (provenance.ts); every frame not listed is human. */
+  provenance: ProvenanceLists;
   viewed: [number, number][];
   /** Grows with every local change; `savedVersion` is the newest one the server holds. */
   version: number;
@@ -56,9 +60,17 @@ export function decodePoints(text: string): WirePoint[] {
   return out;
 }
 
-interface Stored extends Omit<Draft, "base" | "points"> {
+interface Stored extends Omit<Draft, "base" | "points" | "provenance"> {
   base: string;
   points: string;
+  /** Absent in drafts written before assist. */
+  provenance?: ProvenanceLists;
+}
+
+function readProvenance(v: unknown): ProvenanceLists {
+  if (typeof v !== "object" || v === null) return { ...NO_PROVENANCE };
+  const p = v as Record<string, unknown>;
+  return { machine_frames: frameList(p.machine_frames), confirmed_frames: frameList(p.confirmed_frames), not_filled: frameList(p.not_filled) };
 }
 
 function isStored(v: unknown): v is Stored {
@@ -94,7 +106,7 @@ export class DraftStore {
     try {
       const parsed: unknown = JSON.parse(raw);
       if (!isStored(parsed)) return null;
-      return { ...parsed, base: decodePoints(parsed.base), points: decodePoints(parsed.points) };
+      return { ...parsed, base: decodePoints(parsed.base), points: decodePoints(parsed.points), provenance: readProvenance(parsed.provenance) };
     } catch {
       return null;
     }

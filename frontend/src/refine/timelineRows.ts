@@ -1,5 +1,7 @@
 import type { Comparison } from "../api/refineApi";
 import type { TimelineRow } from "../canvas/TimelineView";
+import { NOT_FILLED_COLOUR } from "../canvas/trackDraw";
+import { PROVENANCE } from "./provenance";
 import type { TrackEditor } from "./trackEditor";
 import type { ViewedFrames } from "./viewedFrames";
 
@@ -11,7 +13,18 @@ export const TIMELINE_COLOURS = {
   notLabelled: "#d9a400",
   edited: "#4d8dff",
   notViewed: "#8a3b3b",
+  proposed: "#a45cff",
+  confirmed: "#d9c2ff",
+  notFilled: NOT_FILLED_COLOUR,
 };
+
+/** The assist row's colour of a provenance code (null: a person's frame). */
+export function provenanceColour(code: number | undefined): string | null {
+  if (code === PROVENANCE.unconfirmed) return TIMELINE_COLOURS.proposed;
+  if (code === PROVENANCE.confirmed) return TIMELINE_COLOURS.confirmed;
+  if (code === PROVENANCE.notFilled) return TIMELINE_COLOURS.notFilled;
+  return null;
+}
 
 /** Phase-1 disagreement as a colour: the spread of the workers' clicks in px. */
 export function spreadColour(px: number | null | undefined): string | null {
@@ -27,8 +40,10 @@ export function playerRows(
   editor: TrackEditor,
   viewed: ViewedFrames,
   phase1: { spread: readonly (number | null)[] | null; answers: readonly number[] | null },
+  options: { assist: boolean } = { assist: false },
 ): TimelineRow[] {
-  const { vis } = editor.arrays;
+  const { vis, provenance } = editor.arrays;
+  const machineMade = (t: number) => provenance[t] === PROVENANCE.unconfirmed || provenance[t] === PROVENANCE.notFilled;
   const { spread, answers } = phase1;
   const rows: TimelineRow[] = [
     {
@@ -41,8 +56,13 @@ export function playerRows(
         if (answers && answers[t] === 0 && t !== editor.queryFrame && !editor.isEdited(t)) return TIMELINE_COLOURS.notLabelled;
         return TIMELINE_COLOURS.hidden;
       },
+      // Visible or hidden as an assist proposed it (or left it): nobody has checked it yet.
+      hatch: machineMade,
     },
   ];
+  if (options.assist || provenance.some((c) => c !== PROVENANCE.human)) {
+    rows.push({ id: "assist", label: "Assist", height: 10, kind: "cells", colour: (t) => provenanceColour(provenance[t]), hatch: machineMade });
+  }
   if (spread) rows.push({ id: "spread", label: "Phase-1 spread", height: 10, kind: "cells", colour: (t) => spreadColour(spread[t]) });
   rows.push(
     { id: "edited", label: "Edited now", height: 10, kind: "cells", colour: (t) => (editor.isEdited(t) ? TIMELINE_COLOURS.edited : null) },

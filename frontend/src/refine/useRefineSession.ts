@@ -39,7 +39,11 @@ export class RefineSession {
 
   constructor(assignment: RefineAssignment, draft: Draft) {
     const { video, query } = assignment;
-    this.editor = new TrackEditor(draft.points, { width: video.width, height: video.height, queryFrame: query.frame }, draft.base);
+    this.editor = new TrackEditor(
+      draft.points,
+      { width: video.width, height: video.height, queryFrame: query.frame, provenance: draft.provenance },
+      draft.base,
+    );
     this.viewed = new ViewedFrames(video.num_frames, draft.viewed);
     const local = browserStorage("local");
     this.autosave = new RefineAutosave({
@@ -65,7 +69,7 @@ export class RefineSession {
 
   /** The track changed (an edit, undo or redo): keep it and save it. */
   changed(): void {
-    this.autosave.changed(this.editor.toWire(), this.viewed.ranges());
+    this.autosave.changed(this.editor.toWire(), this.viewed.ranges(), this.editor.provenanceWire());
   }
 }
 

@@ -23,6 +23,10 @@ export function QueuePage() {
     mutationFn: (status: "active" | "paused") => refineApi.updateQueue(id, { status }),
     onSuccess: refresh,
   });
+  const assist = useMutation({
+    mutationFn: (on: boolean) => refineApi.updateQueue(id, { assist_enabled: on }),
+    onSuccess: refresh,
+  });
   const challenge = useMutation({
     mutationFn: (v: { videoId: number; on: boolean }) => refineApi.setChallenging(v.videoId, v.on),
     onSuccess: refresh,
@@ -42,11 +46,19 @@ export function QueuePage() {
             {q.tasks} tracks: {q.open} waiting, {q.active} being refined, {q.done} done · status {q.status}
           </p>
         </div>
-        <button type="button" className="button" onClick={() => pause.mutate(q.status === "active" ? "paused" : "active")}>
-          {q.status === "active" ? "Pause" : "Resume"}
-        </button>
+        <div className="page-actions">
+          <label className="field-inline" title="Off by default: ITTO's tracks are purely human. Proposals stay marked machine-made until a refiner confirms them.">
+            <input type="checkbox" checked={q.assist_enabled} disabled={assist.isPending} onChange={(e) => assist.mutate(e.target.checked)} />
+            Track assist (optical-flow proposals between the refiner's keyframes)
+          </label>
+          <button type="button" className="button" onClick={() => pause.mutate(q.status === "active" ? "paused" : "active")}>
+            {q.status === "active" ? "Pause" : "Resume"}
+          </button>
+        </div>
       </div>
-      {(enqueue.isError || challenge.isError || pause.isError) && <ErrorNotice error={enqueue.error ?? challenge.error ?? pause.error} />}
+      {(enqueue.isError || challenge.isError || pause.isError || assist.isError) && (
+        <ErrorNotice error={enqueue.error ?? challenge.error ?? pause.error ?? assist.error} />
+      )}
       <section className="card refine-section" aria-labelledby="videos-title">
         <h2 id="videos-title">Videos</h2>
         {q.videos.length === 0 ? (

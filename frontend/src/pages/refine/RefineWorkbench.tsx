@@ -2,7 +2,7 @@ import { useCallback, useEffect, useMemo, useRef, useState } from "react";
 import { useNavigate } from "react-router";
 import { mediaUrls } from "../../api/endpoints";
 import { errorMessage } from "../../api/errors";
-import { refineApi, type RefineAssignment } from "../../api/refineApi";
+import { refineApi, type AssistMode, type RefineAssignment } from "../../api/refineApi";
 import { trackColour } from "../../canvas/trackDraw";
 import { HelpOverlay } from "../../components/HelpOverlay";
 import { PlayerCanvas, type PlayerControls } from "../../components/PlayerCanvas";
@@ -11,10 +11,13 @@ import { TimelineCanvas } from "../../components/TimelineCanvas";
 import { useKeymap } from "../../hooks/useKeymap";
 import { describeAction, type Handlers } from "../../keymap";
 import { statusText } from "../../phase1/sender";
+import { ensureSession } from "../../phase1/session";
+import { assistSummary, nextToCheck, planAssist, provenanceBadge, spanProposals } from "../../refine/assist";
 import type { Draft } from "../../refine/draft";
 import { TIMELINE_COLOURS, playerRows, spreadColour } from "../../refine/timelineRows";
 import type { Refusal } from "../../refine/trackEditor";
 import { useRefineSession } from "../../refine/useRefineSession";
+import { AssistTools } from "./AssistTools";
 import { ConflictDialog } from "./ConflictDialog";
 
 const ZOOM_STEP = 1.5;
@@ -23,6 +26,7 @@ const REFUSALS: Record<Refusal, string> = {
   outside: "That is outside the frame.",
   hidden: "The point is hidden in this frame: press H to show it, or click where it is.",
   unchanged: "",
+  "not-proposed": "Nothing to confirm here: no unconfirmed assist proposal.",
 };
 
 export function RefineWorkbench({
@@ -56,12 +60,15 @@ export function RefineWorkbench({
   const [submitError, setSubmitError] = useState<string | null>(null);
   const [submitting, setSubmitting] = useState(false);
   const readOnly = submitted || leaseLost !== null;
+  const assistEnabled = assignment.queue.assist_enabled === true;
+  const [assistMode, setAssistMode] = useState<AssistMode>("flow");
+  const [assisting, setAssisting] = useState(false);
   const frameUrl = useCallback((t: number) => mediaUrls.frame(video.id, t), [video.id]);
 
   // The track drawn is the editor's own arrays: an edit is one redraw, no copies.
   useEffect(() => {
-    const { xs, ys, vis } = editor.arrays;
-    controls.current?.setTracks([{ id: assignment.track_id, colour: trackColour(0), xs, ys, vis }], assignment.track_id);
+    const { xs, ys, vis, provenance } = editor.arrays;
+    controls.current?.setTracks([{ id: assignment.track_id, colour: trackColour(0), xs, ys, vis, provenance }], assignment.track_id);
   }, [editor, assignment.track_id]);
 
   const go = useCallback(
@@ -126,6 +133,44 @@ export function RefineWorkbench({
     });
   };
 
+  const assist = async () => {
+    if (readOnly || assisting) return;
+    if (!assistEnabled) {
+      setHint("Assist is not enabled for this queue: an admin can enable it on the queue's page.");
+      return;
+    }
+    const plan = planAssist(editor, frameRef.current, assistMode);
+    if ("refused" in plan) {
+      setHint(plan.refused);
+      return;
+    }
+    const { start, end } = plan.body;
+    const before = editor.version;
+    setAssisting(true);
+    setHint(`Assist is working on frames ${String(start + 1)}–${String(end + 1)}…`);
+    try {
+      await ensureSession();
+      const answer = await refineApi.assist(assignment.id, plan.body);
+      if (editor.version !== before) {
+        setHint("The track changed while assist was working: press F again.");
+        return;
+      }
+      afterEdit(editor.applyProposals(`Assist frames ${String(start + 1)}–${String(end + 1)}`, answer.frames));
+      setHint(assistSummary(answer));
+    } catch (err) {
+      setHint(errorMessage(err));
+    } finally {
+      setAssisting(false);
+    }
+  };
+  const confirmHere = () => edit((t) => editor.confirm([t]));
+  const confirmSpan = () => edit((t) => editor.confirm(spanProposals(editor, t)));
+  const toCheck = (dir: 1 | -1) => {
+    const t = nextToCheck(editor.arrays.provenance, frameRef.current, dir);
+    if (t === null) setHint(dir === 1 ? "No proposal or unfilled frame after this one." : "No proposal or unfilled frame before this one.");
+    else go(t, { direction: dir, step: 1 });
+  };
+
   const handlers: Handlers = {
     "video:next-frame": () => step(1),
     "video:prev-frame": () => step(-1),
@@ -143,6 +188,11 @@ export function RefineWorkbench({
     "refine:nudge-up-5": () => nudge(0, -5),
     "refine:nudge-down-5": () => nudge(0, 5),
     "refine:toggle-hidden": () => edit((t) => editor.toggleVisible(t)),
+    "refine:assist": () => void assist(),
+    "refine:confirm": confirmHere,
+    "refine:confirm-span": confirmSpan,
+    "refine:next-check": () => toCheck(1),
+    "refine:prev-check": () => toCheck(-1),
     "refine:undo": () => undoRedo("undo"),
     "refine:redo": () => undoRedo("redo"),
     "refine:loupe": toggleLoupe,
@@ -172,7 +222,10 @@ export function RefineWorkbench({
 
   const spread = assignment.phase1_spread;
   const answers = assignment.phase1_answers;
-  const rows = useMemo(() => playerRows(editor, viewed, { spread, answers }), [editor, viewed, spread, answers]);
+  const rows = useMemo(() => playerRows(editor, viewed, { spread, answers }, { assist: assistEnabled }), [editor, viewed, spread, answers, assistEnabled]);
+  const lists = editor.provenanceWire();
+  const counts = { unconfirmed: lists.machine_frames.length, notFilled: lists.not_filled.length, confirmed: lists.confirmed_frames.length };
+  const badge = shown !== null ? provenanceBadge(editor.provenance(shown)) : null;
 
   const point = shown !== null ? editor.point(shown) : null;
   const allViewed = viewed.complete;
@@ -270,6 +323,11 @@ export function RefineWorkbench({
           onZoom={setZoom}
         >
           {shown !== null && shown === query.frame && <span className="stage-badge">Query frame</span>}
+          {badge && (
+            <span className={badge.className} data-testid="provenance-badge">
+              {badge.text}
+            </span>
+          )}
         </PlayerCanvas>
         <aside className="refine-side" aria-label="Tools">
           <div className="tool-group">
@@ -306,6 +364,20 @@ export function RefineWorkbench({
               {point?.visible === false ? "Mark visible" : "Mark hidden"}
             </button>
           </div>
+          {(assistEnabled || counts.unconfirmed + counts.notFilled + counts.confirmed > 0) && (
+            <AssistTools
+              readOnly={readOnly}
+              enabled={assistEnabled}
+              busy={assisting}
+              mode={assistMode}
+              onMode={setAssistMode}
+              onAssist={() => void assist()}
+              onConfirm={confirmHere}
+              onConfirmSpan={confirmSpan}
+              onNext={() => toCheck(1)}
+              counts={counts}
+            />
+          )}
           <div className="tool-group">
             <button type="button" className="button" disabled={readOnly || !editor.history.canUndo} onClick={() => undoRedo("undo")} title={describeAction("refine:undo")}>
               Undo
@@ -364,6 +436,13 @@ export function RefineWorkbench({
           <span><i style={{ background: TIMELINE_COLOURS.hidden }} /> hidden</span>
           {answers && <span><i style={{ background: TIMELINE_COLOURS.notLabelled }} /> not labelled in phase 1</span>}
           <span><i style={{ background: TIMELINE_COLOURS.edited }} /> edited now</span>
+          {rows.some((r) => r.id === "assist") && (
+            <>
+              <span><i className="hatched" style={{ background: TIMELINE_COLOURS.proposed }} /> proposed by assist (unconfirmed)</span>
+              <span><i style={{ background: TIMELINE_COLOURS.confirmed }} /> confirmed proposal</span>
+              <span><i className="hatched" style={{ background: TIMELINE_COLOURS.notFilled }} /> not filled by assist</span>
+            </>
+          )}
           <span><i style={{ background: TIMELINE_COLOURS.notViewed }} /> not viewed yet</span>
           {spread && <span><i style={{ background: spreadColour(25) ?? "" }} /> workers disagreed (spread of clicks)</span>}
         </div>
@@ -377,8 +456,8 @@ export function RefineWorkbench({
           }}
           onTakeTheirs={async () => {
             const fresh = await refineApi.get(assignment.id);
-            editor.reset(fresh.points);
-            session.autosave.takeTheirs(fresh.head_revision_id, fresh.points);
+            editor.reset(fresh.points, fresh);
+            session.autosave.takeTheirs(fresh.head_revision_id, fresh.points, editor.provenanceWire());
             controls.current?.redraw();
             setVersion((v) => v + 1);
           }}
