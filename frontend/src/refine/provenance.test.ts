@@ -2,6 +2,8 @@ import { describe, expect, it } from "vitest";
 import { TrackEditor, type Proposal, type WirePoint } from "./trackEditor";
 import { assistSummary, nextToCheck, planAssist, spanProposals } from "./assist";
 import { PROVENANCE, provenanceCodes, provenanceLists, spanAround } from "./provenance";
+import { TIMELINE_COLOURS, playerRows } from "./timelineRows";
+import { ViewedFrames } from "./viewedFrames";
 
 const W = 200;
 const H = 100;
@@ -178,5 +180,30 @@ describe("assist planning", () => {
     expect(assistSummary({ start: 0, end: 3, mode: "linear", frames: proposals(0, 3, () => "proposed"), not_filled: [], seconds: 0 })).toBe(
       "Assist (linear), frames 1–4: 2 proposed. C confirms a proposal.",
     );
+  });
+});
+
+describe("timeline rows", () => {
+  it("an assist row colours proposals, confirmations and unfilled frames, and stripes what nobody checked", () => {
+    const e = editor();
+    const viewed = new ViewedFrames(10);
+    const none = { spread: null, answers: null };
+    expect(playerRows(e, viewed, none).map((r) => r.id)).not.toContain("assist"); // assist off, nothing proposed
+    expect(playerRows(e, viewed, none, { assist: true }).map((r) => r.id)).toContain("assist");
+    e.place(5, 20, 20);
+    e.applyProposals("Assist", proposals(0, 5, (t) => (t === 3 ? "uncertain" : "proposed")));
+    e.confirm([1]);
+    const rows = playerRows(e, viewed, none);
+    const assist = rows.find((r) => r.id === "assist");
+    const visibility = rows.find((r) => r.id === "visibility");
+    expect([0, 1, 2, 3, 4, 5].map((t) => assist?.colour?.(t) ?? null)).toEqual([
+      null,
+      TIMELINE_COLOURS.confirmed,
+      TIMELINE_COLOURS.proposed,
+      TIMELINE_COLOURS.notFilled,
+      TIMELINE_COLOURS.proposed,
+      null,
+    ]);
+    expect([0, 1, 2, 3, 4, 5].map((t) => visibility?.hatch?.(t))).toEqual([false, false, true, true, true, false]);
   });
 });
