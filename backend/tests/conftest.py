@@ -65,12 +65,15 @@ def settings(database_url: str, tmp_path: Path) -> Settings:
         var_dir=tmp_path / "var",
         frontend_dist=tmp_path / "no-frontend",
         max_upload_bytes=8 * 1024 * 1024,
+        # Not the production default (FULL, an fsync per commit, ~7 ms here): what a commit
+        # survives is tests/ops/test_crash.py's subject, with each setting; the rest is not.
+        sqlite_synchronous="NORMAL",
     )
 
 
 @pytest.fixture
 def db(settings: Settings) -> Iterator[Database]:
-    database = Database(settings.database_url)
+    database = Database(settings.database_url, sqlite_synchronous=settings.sqlite_synchronous)
     yield database
     _empty_all_tables(database)
     database.dispose()

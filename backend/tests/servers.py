@@ -75,7 +75,7 @@ class Server:
 def _start(
     env: Mapping[str, str], port: int, log: Path | None, args: tuple[str, ...]
 ) -> subprocess.Popen[bytes]:
-    with open(log or os.devnull, "w") as err:
+    with open(log or os.devnull, "a") as err:  # appended: a restarted server keeps the lines
         return subprocess.Popen(
             [*CLI, "serve", "--port", str(port), *args],
             env={**os.environ, **env},
@@ -150,6 +150,42 @@ def running_server(
         yield server
     finally:
         _stop(proc)
+
+
+@dataclass
+class Killable:
+    """A `tracklabel serve` that a test may kill outright (SIGKILL: no shutdown, no cleanup,
+    as a crash or the OOM killer would) and start again on the same port."""
+
+    env: Mapping[str, str]
+    server: Server
+    timeout: float
+    proc: subprocess.Popen[bytes] | None = None
+
+    def start(self) -> None:
+        assert self.proc is None or self.proc.poll() is not None
+        self.proc = _start(self.env, self.server.port, self.server.log, ())
+        _wait(self.proc, self.server.base, "/healthz", self.timeout)
+
+    def kill(self) -> None:
+        assert self.proc is not None
+        os.killpg(self.proc.pid, signal.SIGKILL)
+        self.proc.wait(timeout=15)
+
+
+@contextmanager
+def killable_server(
+    env: Mapping[str, str], *, log: Path | None = None, timeout: float = 60.0
+) -> Iterator[Killable]:
+    """One `tracklabel serve`, started; stopped at the end whatever the test did to it."""
+    port = free_port()
+    handle = Killable(env, Server(f"http://127.0.0.1:{port}", port, log), timeout)
+    try:
+        handle.start()
+        yield handle
+    finally:
+        if handle.proc is not None:
+            _stop(handle.proc)
 
 
 def nginx_binary() -> str | None:

@@ -133,7 +133,25 @@ def _on_error(context: ExceptionContext) -> None:
         raw.release_write_lock()
 
 
-def _sqlite_pragmas(dbapi_connection: Any, _record: Any) -> None:
+# SQLite's durability (README, "Operations"). In WAL mode, NORMAL syncs the WAL only at
+# checkpoints: a committed transaction survives the process being killed (the WAL is in the OS's
+# page cache) but not a power loss or kernel crash, which can take the last commits. FULL syncs
+# the WAL on every commit: an acknowledged save survives a power loss too. A paid campaign
+# cannot lose acknowledged work, so FULL is the default.
+SQLITE_SYNCHRONOUS = ("FULL", "NORMAL")
+
+
+def _pragmas_with(synchronous: str) -> Callable[[Any, Any], None]:
+    if synchronous not in SQLITE_SYNCHRONOUS:
+        raise ValueError(f"SQLite synchronous must be one of {SQLITE_SYNCHRONOUS}")
+
+    def pragmas(dbapi_connection: Any, record: Any) -> None:
+        _sqlite_pragmas(dbapi_connection, record, synchronous)
+
+    return pragmas
+
+
+def _sqlite_pragmas(dbapi_connection: Any, _record: Any, synchronous: str) -> None:
     if isinstance(dbapi_connection, _SQLiteConnection) and dbapi_connection.write_lock is None:
         database = dbapi_connection.execute("PRAGMA database_list").fetchone()[2]
         if database:  # a file, not an in-memory database
@@ -142,14 +160,14 @@ def _sqlite_pragmas(dbapi_connection: Any, _record: Any) -> None:
     # The busy timeout first: everything after it may wait for another writer.
     cursor.execute(f"PRAGMA busy_timeout={int(BUSY_TIMEOUT_S * 1000)}")
     cursor.execute("PRAGMA foreign_keys=ON")
-    cursor.execute("PRAGMA synchronous=NORMAL")
+    cursor.execute(f"PRAGMA synchronous={synchronous}")
     # WAL is a property of the file; switching needs an exclusive lock, so only do it once.
     if cursor.execute("PRAGMA journal_mode").fetchone()[0] != "wal":
         cursor.execute("PRAGMA journal_mode=WAL")
     cursor.close()
 
 
-def make_engine(url: str, **kwargs: Any) -> Engine:
+def make_engine(url: str, *, sqlite_synchronous: str = "FULL", **kwargs: Any) -> Engine:
     if url.startswith("sqlite"):
         if ":memory:" not in url and url not in ("sqlite://", "sqlite:///"):
             # Keep connections open: each new one repeats the pragmas above.
@@ -157,7 +175,7 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
             kwargs.setdefault("max_overflow", 512)
         connect_args = {"check_same_thread": False, "factory": _SQLiteConnection}
         engine = create_engine(url, connect_args=connect_args, **kwargs)
-        event.listen(engine, "connect", _sqlite_pragmas)
+        event.listen(engine, "connect", _pragmas_with(sqlite_synchronous))
         event.listen(engine, "before_cursor_execute", _before_execute)
         event.listen(engine, "after_cursor_execute", _after_execute)
         event.listen(engine, "handle_error", _on_error)

@@ -54,6 +54,10 @@ class Settings(BaseSettings):
     # on one server, N times that must stay below its max_connections.
     db_pool_size: int = Field(default=20, ge=1, le=1000)
     db_max_overflow: int = Field(default=20, ge=0, le=1000)
+    # SQLite only: FULL syncs every commit to disk (an acknowledged save survives a power
+    # loss); NORMAL only at WAL checkpoints (survives a killed process, not a power loss).
+    # README "Operations", tracklabel.db.
+    sqlite_synchronous: Literal["FULL", "NORMAL"] = "FULL"
 
     @model_validator(mode="after")
     def _fill_defaults(self) -> Settings:

@@ -64,8 +64,8 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
     )
     app.state.settings = settings
     if db is None:
-        pool = (
-            {}
+        pool: dict[str, object] = (
+            {"sqlite_synchronous": settings.sqlite_synchronous}
             if settings.is_sqlite
             else {
                 "pool_size": settings.db_pool_size,
