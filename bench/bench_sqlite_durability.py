@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import re
+import statistics
 import subprocess
 import sys
 from pathlib import Path
@@ -20,7 +21,20 @@ LINE = re.compile(r"save latency \(sqlite\): p50 ([\d.]+) ms, p95 ([\d.]+) ms, p
 SERVER = re.compile(r"server time of saves: p50 ([\d.]+) ms, p99 ([\d.]+) ms")
 
 
-def one(setting: str) -> tuple[float, float, float, float, float]:
+def one(setting: str, attempts: int = 3) -> tuple[float, float, float, float, float]:
+    """One run of bench_phase1_save.py; a run a client lost to a connection closed under it
+    (uvicorn's keep-alive race, on a loaded machine) is run again."""
+    for attempt in range(attempts):
+        try:
+            return _run(setting)
+        except RuntimeError as exc:
+            if attempt == attempts - 1:
+                raise
+            print(f"  synchronous={setting}: run failed ({str(exc).splitlines()[-1]}), again")
+    raise AssertionError("unreachable")
+
+
+def _run(setting: str) -> tuple[float, float, float, float, float]:
     env = {**os.environ, "TRACKLABEL_SQLITE_SYNCHRONOUS": setting}
     env.pop("BENCH_DATABASE_URL", None)
     run = subprocess.run(
@@ -54,7 +68,7 @@ def main() -> int:
                 flush=True,
             )
     for setting, rows in results.items():
-        med = [sorted(col)[len(col) // 2] for col in zip(*rows, strict=True)]
+        med = [statistics.median(col) for col in zip(*rows, strict=True)]
         print(
             f"median of {ROUNDS} synchronous={setting}: save p50 {med[0]:.1f} ms, p95 {med[1]:.1f}"
             f" ms, p99 {med[2]:.1f} ms; server p50 {med[3]:.1f} ms, p99 {med[4]:.1f} ms"
