@@ -53,3 +53,15 @@ class PayloadTooLarge(DomainError):
 class UnsupportedMedia(DomainError):
     status_code = 415
     code = "unsupported_media"
+
+
+class TooManyRequests(DomainError):
+    """Refused for a while (a throttle); ``retry_after`` seconds until it may be tried again,
+    sent as the Retry-After header."""
+
+    status_code = 429
+    code = "too_many_requests"
+
+    def __init__(self, detail: str, *, retry_after: int, code: str | None = None) -> None:
+        super().__init__(detail, code=code, extra={"retry_after": retry_after})
+        self.retry_after = retry_after

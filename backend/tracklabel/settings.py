@@ -9,6 +9,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
+from tracklabel.auth.throttle import LoginPolicy
 from tracklabel.media.images import DEFAULT_MAX_FRAME_PIXELS, DEFAULT_MAX_FRAMES
 
 # Known publicly (it is in the source), so it is only acceptable while developing.
@@ -37,6 +38,11 @@ class Settings(BaseSettings):
     max_frame_pixels: int = Field(default=DEFAULT_MAX_FRAME_PIXELS, gt=0)
     max_frames: int = Field(default=DEFAULT_MAX_FRAMES, gt=0)
     session_days: int = Field(default=14, gt=0)
+    # The sign-in throttle (auth.throttle): this many failed sign-ins per username, or per client
+    # address, within the window, and sign-ins there are refused (429) until the window moves on.
+    login_failures_per_account: int = Field(default=5, ge=1)
+    login_failures_per_address: int = Field(default=50, ge=1)
+    login_window_seconds: int = Field(default=900, ge=1)
     frontend_dist: Path = REPO_ROOT / "frontend" / "dist"
     # Unset: Secure cookies in production (served over HTTPS), plain HTTP cookies otherwise.
     cookie_secure: bool | None = None
@@ -81,6 +87,14 @@ class Settings(BaseSettings):
     @property
     def secure_cookies(self) -> bool:
         return self.env == "production" if self.cookie_secure is None else self.cookie_secure
+
+    @property
+    def login_policy(self) -> LoginPolicy:
+        return LoginPolicy(
+            self.login_failures_per_account,
+            self.login_failures_per_address,
+            self.login_window_seconds,
+        )
 
     @property
     def is_sqlite(self) -> bool:

@@ -208,6 +208,29 @@ def test_a_session_made_on_one_process_works_on_the_other(deployment: Deployment
     assert b.call(1, "GET", "/api/auth/me").status_code == 401
 
 
+def test_failed_sign_ins_count_across_processes(deployment: Deployment) -> None:
+    """The sign-in throttle (auth.throttle) keeps its count in the database: 5 wrong passwords
+    spread over both processes lock the account on both, the right password included."""
+    with deployment.db.session() as s:
+        auth_service.create_user(
+            s, username="guessed", password="guessed-password-1", role=Role.refiner
+        )
+    b = Browser(deployment)
+    wrong = [
+        b.call(i, "POST", "/api/auth/login", json={"username": "guessed", "password": f"no-{i}"})
+        for i in range(5)
+    ]
+    assert [r.status_code for r in wrong] == [401] * 5
+    for server in (0, 1):
+        r = b.call(
+            server,
+            "POST",
+            "/api/auth/login",
+            json={"username": "guessed", "password": "guessed-password-1"},
+        )
+        assert r.status_code == 429 and int(r.headers["Retry-After"]) > 0, r.text
+
+
 def test_the_same_worker_arriving_on_both_processes_at_once_is_one_person(
     deployment: Deployment,
 ) -> None:

@@ -2,7 +2,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Request, Response, status
 
-from tracklabel.api.deps import SESSION_COOKIE, AuthDep, SessionDep, SettingsDep
+from tracklabel.api.deps import SESSION_COOKIE, AuthDep, SessionDep, SettingsDep, client_address
 from tracklabel.api.observe import note_user
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import LoginIn, SessionOut, UserOut, WorkerLinkIn
@@ -37,7 +37,9 @@ def login(
     session: SessionDep,
     settings: SettingsDep,
 ) -> SessionOut:
-    user = service.authenticate(session, body.username, body.password)
+    user = service.sign_in(
+        session, settings.login_policy, body.username, body.password, client_address(request)
+    )
     return set_session_cookie(
         request, response, settings, service.start_session(session, user, settings.session_days)
     )

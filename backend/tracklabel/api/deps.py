@@ -56,6 +56,12 @@ DatabaseDep = Annotated[Database, Depends(get_database)]
 StoreDep = Annotated[MediaStore, Depends(get_store)]
 
 
+def client_address(request: Request) -> str:
+    """The client's network address (behind the proxy: the one it forwarded, as uvicorn's
+    proxy headers settle it), for throttles."""
+    return request.client.host if request.client is not None else "unknown"
+
+
 @dataclass(frozen=True)
 class Credentials:
     """What a request presents: its session cookie, method and CSRF header."""

@@ -18,7 +18,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from tracklabel.api.observe import request_id, route_template
 from tracklabel.api.schemas import ErrorOut
-from tracklabel.errors import DomainError
+from tracklabel.errors import DomainError, TooManyRequests
 
 log = logging.getLogger(__name__)
 
@@ -47,7 +47,10 @@ def _json(status: int, code: str, detail: str, extra: dict[str, Any] | None = No
 
 
 def error_response(exc: DomainError) -> JSONResponse:
-    return _json(exc.status_code, exc.code, exc.detail, jsonable_encoder(exc.extra))
+    response = _json(exc.status_code, exc.code, exc.detail, jsonable_encoder(exc.extra))
+    if isinstance(exc, TooManyRequests):
+        response.headers["Retry-After"] = str(exc.retry_after)
+    return response
 
 
 def _describe_validation(exc: RequestValidationError) -> str:

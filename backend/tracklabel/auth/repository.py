@@ -10,7 +10,7 @@ from sqlalchemy import ColumnElement, Table, bindparam, delete, func, or_, selec
 from sqlalchemy.orm import Session
 from sqlalchemy.sql.dml import Insert
 
-from tracklabel.auth.models import AuthSession, Role, User
+from tracklabel.auth.models import AuthSession, LoginFailure, Role, User
 
 
 def get_user(session: Session, user_id: int) -> User | None:
@@ -106,3 +106,34 @@ def page_users(
         select(User).where(*cond).order_by(User.id.desc()).offset(offset).limit(limit)
     )
     return list(users), int(total)
+
+
+# ---- sign-in failures (auth.throttle) ------------------------------------------------------
+
+
+def nth_newest_failure(
+    session: Session, kind: str, key: str, since: dt.datetime, n: int
+) -> dt.datetime | None:
+    """The time of the ``n``-th newest failure since ``since`` for a username (``kind``
+    "account") or a client address ("address"); None when there are fewer."""
+    column = LoginFailure.username if kind == "account" else LoginFailure.address
+    return session.scalar(
+        select(LoginFailure.created_at)
+        .where(column == key, LoginFailure.created_at > since)
+        .order_by(LoginFailure.created_at.desc())
+        .offset(n - 1)
+        .limit(1)
+    )
+
+
+def add_login_failure(session: Session, username: str, address: str, now: dt.datetime) -> None:
+    session.add(LoginFailure(username=username[:64], address=address[:64], created_at=now))
+    session.flush()
+
+
+def delete_login_failures_before(session: Session, before: dt.datetime) -> None:
+    session.execute(delete(LoginFailure).where(LoginFailure.created_at <= before))
+
+
+def delete_login_failures_of(session: Session, username: str) -> None:
+    session.execute(delete(LoginFailure).where(LoginFailure.username == username))

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 from sqlalchemy.orm import Session
 
-from tracklabel.auth import repository, tokens
+from tracklabel.auth import repository, throttle, tokens
 from tracklabel.auth.models import AuthSession, Role, User
 from tracklabel.auth.passwords import MIN_PASSWORD_LENGTH, hash_password, verify_password
 from tracklabel.db import utcnow
@@ -91,6 +91,24 @@ def authenticate(session: Session, username: str, password: str) -> User:
         raise Unauthorized("wrong username or password", code="invalid_credentials")
     if not user.is_active:
         raise Forbidden("this account is disabled")
+    return user
+
+
+def sign_in(
+    session: Session, policy: throttle.LoginPolicy, username: str, password: str, address: str
+) -> User:
+    """``authenticate`` behind the throttle (auth.throttle): refused with 429 once the account
+    or the address has used up its failures, the right password included. A failure is
+    committed here, before the error rolls the request back: it must count."""
+    throttle.check(session, policy, username, address)
+    try:
+        user = authenticate(session, username, password)
+    except Unauthorized:
+        session.rollback()
+        throttle.record_failure(session, policy, username, address)
+        session.commit()
+        raise
+    throttle.clear_account(session, username)
     return user
 
 
