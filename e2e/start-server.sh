@@ -22,6 +22,9 @@ export TRACKLABEL_VAR_DIR="$var_dir"
 export TRACKLABEL_DATABASE_URL="sqlite:///$var_dir/db.sqlite3"
 export TRACKLABEL_MEDIA_DIR="$var_dir/media"
 export TRACKLABEL_FRONTEND_DIST="$repo/frontend/dist"
+# Every e2e browser is 127.0.0.1: the per-address entry limit (phase1.entries) would count
+# them all as one client.
+export TRACKLABEL_ENTRIES_PER_ADDRESS=100000
 
 "$tracklabel" db upgrade
 # The admin first, with the fixed test password: seed-demo keeps an existing admin.

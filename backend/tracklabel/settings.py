@@ -11,6 +11,7 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from tracklabel.auth.throttle import LoginPolicy
 from tracklabel.media.images import DEFAULT_MAX_FRAME_PIXELS, DEFAULT_MAX_FRAMES
+from tracklabel.phase1.entries import EntryLimits
 
 # Known publicly (it is in the source), so it is only acceptable while developing.
 DEFAULT_SECRET = "tracklabel-development-secret-change-me"
@@ -43,6 +44,10 @@ class Settings(BaseSettings):
     login_failures_per_account: int = Field(default=5, ge=1)
     login_failures_per_address: int = Field(default=50, ge=1)
     login_window_seconds: int = Field(default=900, ge=1)
+    # New entries into one campaign from one client address within the window (phase1.entries):
+    # made-up worker ids cannot take a campaign's free work. Raise it for a lab behind one NAT.
+    entries_per_address: int = Field(default=30, ge=1)
+    entry_window_seconds: int = Field(default=3600, ge=1)
     frontend_dist: Path = REPO_ROOT / "frontend" / "dist"
     # Unset: Secure cookies in production (served over HTTPS), plain HTTP cookies otherwise.
     cookie_secure: bool | None = None
@@ -95,6 +100,10 @@ class Settings(BaseSettings):
             self.login_failures_per_address,
             self.login_window_seconds,
         )
+
+    @property
+    def entry_limits(self) -> EntryLimits:
+        return EntryLimits(self.entries_per_address, self.entry_window_seconds)
 
     @property
     def is_sqlite(self) -> bool:

@@ -172,10 +172,13 @@ def together(*calls: Callable[[], Any]) -> list[Any]:
         return list(pool.map(run, calls))
 
 
-def enter(b: Browser, server: int, token: str, worker_id: str) -> httpx.Response:
-    return b.call(
-        server, "POST", f"/api/phase1/enter/{token}", json={"params": {"workerId": worker_id}}
-    )
+def enter(
+    b: Browser, server: int, token: str, worker_id: str, assignment_id: str | None = None
+) -> httpx.Response:
+    params = {"workerId": worker_id}
+    if assignment_id is not None:
+        params["assignmentId"] = assignment_id
+    return b.call(server, "POST", f"/api/phase1/enter/{token}", json={"params": params})
 
 
 def test_replicas_that_start_together_both_migrate(deployment: Deployment) -> None:
@@ -234,17 +237,28 @@ def test_failed_sign_ins_count_across_processes(deployment: Deployment) -> None:
 def test_the_same_worker_arriving_on_both_processes_at_once_is_one_person(
     deployment: Deployment,
 ) -> None:
+    """Two tabs opening the platform's link at once (no cookie yet, the same worker and
+    assignment id) make one identity; two browsers with the same worker id but without that
+    assignment id are two (phase1.entries), never one person's work in another's hands."""
     _cid, token = new_campaign(deployment, tracks=1)
     for i in range(12):
         a, b = Browser(deployment), Browser(deployment)
         ra, rb = together(
-            partial(enter, a, 0, token, f"both-{i}"), partial(enter, b, 1, token, f"both-{i}")
+            partial(enter, a, 0, token, f"both-{i}", f"A-{i}"),
+            partial(enter, b, 1, token, f"both-{i}", f"A-{i}"),
         )
         assert (ra.status_code, rb.status_code) == (200, 200), (ra.text, rb.text)
         assert ra.json()["user"]["id"] == rb.json()["user"]["id"]
     with deployment.db.session() as s:
         n = s.scalar(select(func.count(User.id)).where(User.external_id.like("both-%")))
     assert n == 12
+    for i in range(6):
+        a, b = Browser(deployment), Browser(deployment)
+        ra, rb = together(
+            partial(enter, a, 0, token, f"two-{i}"), partial(enter, b, 1, token, f"two-{i}")
+        )
+        assert (ra.status_code, rb.status_code) == (200, 200), (ra.text, rb.text)
+        assert ra.json()["user"]["id"] != rb.json()["user"]["id"]
 
 
 def test_claims_from_both_processes_never_overfill_a_segment(deployment: Deployment) -> None:

@@ -13,7 +13,7 @@ from tests import factories
 from tracklabel.auth import service as auth_service
 from tracklabel.db import Database
 from tracklabel.media.storage import MediaStore
-from tracklabel.phase1 import campaigns, service
+from tracklabel.phase1 import campaigns, entries, service
 from tracklabel.tasks.models import Lease
 
 
@@ -31,10 +31,13 @@ def test_parallel_claims_respect_the_slots(
             s, campaigns.CampaignSpec(name="race", video_ids=[vid], redundancy=slots), None
         )
         campaign_id = created.campaign.id
-        users = [
-            auth_service.create_worker(s, display_name=f"w{i}", platform="t", external_id=str(i)).id
+        workers_ = [
+            auth_service.create_worker(s, display_name=f"w{i}", platform="t", external_id=str(i))
             for i in range(workers)
         ]
+        for w in workers_:  # each came in through the campaign's link
+            entries.grant(s, created.campaign, w, "192.0.2.1")
+        users = [w.id for w in workers_]
     results: dict[int, int | None] = {}
     errors: list[BaseException] = []
     barrier = threading.Barrier(len(users))

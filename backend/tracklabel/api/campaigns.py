@@ -9,13 +9,13 @@ from fastapi import APIRouter, Path, Query, Request, status
 from fastapi.responses import Response
 from pydantic import BaseModel, Field
 
-from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StoreDep
+from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StoreDep, client_address
 from tracklabel.api.params import Count, Finite, Id
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import WorkerIn, WorkerOut
 from tracklabel.auth import service as auth_service
 from tracklabel.gold import repository as gold_repository
-from tracklabel.phase1 import campaigns, progress, repository
+from tracklabel.phase1 import campaigns, entries, progress, repository
 from tracklabel.tasks.models import Campaign
 
 router = APIRouter(prefix="/api/campaigns", tags=["campaigns"], route_class=TransactionalRoute)
@@ -225,6 +225,7 @@ def create_campaign_worker(
     """A worker with a personal signed link that opens this campaign."""
     c = campaigns.get_campaign(session, campaign_id)
     worker = auth_service.create_worker(session, display_name=body.display_name, external_id=None)
+    entries.grant(session, c, worker, client_address(request))
     token = auth_service.worker_link_token(settings.secret_key, worker)
     ctoken = campaigns.campaign_token(settings.secret_key, c)
     return WorkerOut(

@@ -10,10 +10,12 @@ from sqlalchemy.orm import Session
 
 from tracklabel.api.auth import set_session_cookie
 from tracklabel.api.deps import (
+    SESSION_COOKIE,
     CurrentUser,
     DatabaseDep,
     SessionDep,
     SettingsDep,
+    client_address,
     in_one_thread,
     in_one_thread_with,
 )
@@ -21,8 +23,8 @@ from tracklabel.api.params import Finite, FrameIndex, Id, LinkToken
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import SessionOut
 from tracklabel.auth import service as auth_service
-from tracklabel.auth.models import User
-from tracklabel.phase1 import campaigns, repository, service
+from tracklabel.auth.models import Role, User
+from tracklabel.phase1 import campaigns, entries, repository, service
 
 router = APIRouter(prefix="/api/phase1", tags=["phase1"], route_class=TransactionalRoute)
 
@@ -153,7 +155,17 @@ def enter(
     settings: SettingsDep,
 ) -> EnterOut:
     """A worker arrives through a campaign link with the crowd platform's ids."""
-    user, campaign = campaigns.enter_campaign(session, settings.secret_key, token, body.params)
+    cookie = request.cookies.get(SESSION_COOKIE)
+    found = auth_service.resolve_session(session, cookie) if cookie else None
+    user, campaign = campaigns.enter_campaign(
+        session,
+        settings.secret_key,
+        token,
+        body.params,
+        address=client_address(request),
+        browser_user=found[0] if found is not None else None,
+        limits=settings.entry_limits,
+    )
     issued = auth_service.start_session(session, user, settings.session_days)
     out = set_session_cookie(request, response, settings, issued)
     return EnterOut(
@@ -165,9 +177,17 @@ def enter(
 
 @router.get("/campaigns/resolve/{token}")
 def resolve_campaign(
-    token: LinkToken, _user: CurrentUser, session: SessionDep, settings: SettingsDep
+    token: LinkToken,
+    request: Request,
+    user: CurrentUser,
+    session: SessionDep,
+    settings: SettingsDep,
 ) -> CampaignRef:
+    """The campaign of a link, for someone signed in by a personal link: having the link
+    lets them work in it (an entry, phase1.entries.grant)."""
     c = campaigns.campaign_from_token(session, settings.secret_key, token)
+    if user.role == Role.worker:
+        entries.grant(session, c, user, client_address(request))
     return CampaignRef(id=c.id, name=c.name, status=c.status)
 
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 import datetime as dt
 import enum
 
-from sqlalchemy import Boolean, Enum, ForeignKey, Index, String, UniqueConstraint
+from sqlalchemy import Boolean, Enum, ForeignKey, Index, Integer, String, UniqueConstraint
 from sqlalchemy.orm import Mapped, mapped_column
 
 from tracklabel.db import Base, UTCDateTime, utcnow
@@ -17,7 +17,9 @@ class Role(enum.StrEnum):
 
 class User(Base):
     __tablename__ = "users"
-    __table_args__ = (UniqueConstraint("platform", "external_id"),)
+    # A crowd platform's worker id may stand for several identities (phase1.entries: another
+    # browser without the first one's assignment id is someone else), numbered from 1.
+    __table_args__ = (UniqueConstraint("platform", "external_id", "identity_index"),)
 
     id: Mapped[int] = mapped_column(primary_key=True)
     # Admins and refiners log in by username; crowd workers have none.
@@ -28,6 +30,7 @@ class User(Base):
     # Crowd platform identity (e.g. "mturk", "prolific"), so a returning worker is recognised.
     platform: Mapped[str | None] = mapped_column(String(32))
     external_id: Mapped[str | None] = mapped_column(String(128))
+    identity_index: Mapped[int] = mapped_column(Integer, default=1, server_default="1")
     is_active: Mapped[bool] = mapped_column(Boolean, default=True)
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
 

@@ -11,6 +11,7 @@ from sqlalchemy.orm import Session
 from sqlalchemy.sql.dml import Insert
 
 from tracklabel.auth.models import AuthSession, LoginFailure, Role, User
+from tracklabel.db import utcnow
 
 
 def get_user(session: Session, user_id: int) -> User | None:
@@ -21,30 +22,54 @@ def get_user_by_username(session: Session, username: str) -> User | None:
     return session.scalar(select(User).where(User.username == username))
 
 
-def get_user_by_external_id(session: Session, platform: str, external_id: str) -> User | None:
+def get_user_by_external_id(
+    session: Session, platform: str, external_id: str, identity_index: int = 1
+) -> User | None:
+    """A crowd platform's worker (its first identity, unless ``identity_index`` says which)."""
     return session.scalar(
-        select(User).where(User.platform == platform, User.external_id == external_id)
+        select(User).where(
+            User.platform == platform,
+            User.external_id == external_id,
+            User.identity_index == identity_index,
+        )
     )
+
+
+def last_identity_index(session: Session, platform: str, external_id: str) -> int:
+    found = session.scalar(
+        select(func.max(User.identity_index)).where(
+            User.platform == platform, User.external_id == external_id
+        )
+    )
+    return int(found or 0)
+
+
+IDENTITY = ["platform", "external_id", "identity_index"]
 
 
 def insert_platform_worker(
     session: Session, *, display_name: str, platform: str, external_id: str
 ) -> None:
-    """Add a crowd platform's worker unless they are there already: two first arrivals at
+    """Add a crowd platform's worker (its first identity) unless it is there: two first arrivals at
     once (two tabs, two app processes) make one user, not a unique-constraint error."""
     table = cast(Table, User.__table__)
     stmt: Insert
     if session.get_bind().dialect.name == "postgresql":
         from sqlalchemy.dialects.postgresql import insert as pg_insert
 
-        stmt = pg_insert(table).on_conflict_do_nothing(index_elements=["platform", "external_id"])
+        stmt = pg_insert(table).on_conflict_do_nothing(index_elements=IDENTITY)
     else:
         from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 
-        stmt = sqlite_insert(table).on_conflict_do_nothing(
-            index_elements=["platform", "external_id"]
-        )
-    values = {"display_name": display_name, "role": Role.worker, "platform": platform}
+        stmt = sqlite_insert(table).on_conflict_do_nothing(index_elements=IDENTITY)
+    values = {
+        "display_name": display_name,
+        "role": Role.worker,
+        "platform": platform,
+        "identity_index": 1,
+        "is_active": True,
+        "created_at": utcnow(),
+    }
     session.execute(stmt, {**values, "external_id": external_id})
 
 

@@ -36,9 +36,9 @@ class LoginPolicy:
     window_seconds: int = 900
 
 
-def _retry_after(oldest_counted: dt.datetime | None, window: dt.timedelta, now: dt.datetime) -> int:
-    if oldest_counted is None:
-        return 1
+def retry_after(oldest_counted: dt.datetime, window: dt.timedelta, now: dt.datetime) -> int:
+    """Seconds until ``oldest_counted`` (the event whose leaving the window brings a count
+    below its limit) leaves it: the Retry-After of a sliding-window throttle."""
     return max(1, math.ceil((oldest_counted + window - now).total_seconds()))
 
 
@@ -54,7 +54,7 @@ def check(session: Session, policy: LoginPolicy, username: str, address: str) ->
         # The failure whose leaving the window brings the count below the limit.
         nth = repository.nth_newest_failure(session, kind, key, since, limit)
         if nth is not None:
-            wait = _retry_after(nth, window, now)
+            wait = retry_after(nth, window, now)
             log.warning(
                 "auth.login.throttled",
                 extra={

@@ -10,7 +10,6 @@ from dataclasses import dataclass, field
 from sqlalchemy import delete
 from sqlalchemy.orm import Session
 
-from tracklabel.auth import service as auth_service
 from tracklabel.auth import tokens
 from tracklabel.auth.models import User
 from tracklabel.db import utcnow
@@ -21,7 +20,7 @@ from tracklabel.gold import repository as gold_repository
 from tracklabel.media import removal
 from tracklabel.media.models import Video
 from tracklabel.media.storage import MediaStore
-from tracklabel.phase1 import repository
+from tracklabel.phase1 import entries, repository
 from tracklabel.phase1.order import phase1_frame_order, segments
 from tracklabel.tasks import repository as tasks_repository
 from tracklabel.tasks.models import Campaign, CampaignVideo, Task
@@ -29,8 +28,6 @@ from tracklabel.tasks.models import Campaign, CampaignVideo, Task
 log = logging.getLogger(__name__)
 
 CAMPAIGN_LINK_PURPOSE = "campaign-link"
-# Crowd platforms and the query parameter that carries the worker's id there.
-PLATFORM_PARAMS = (("mturk", "workerId"), ("prolific", "PROLIFIC_PID"))
 
 
 @dataclass(frozen=True)
@@ -205,23 +202,19 @@ def campaign_from_token(session: Session, secret: str, token: str) -> Campaign:
 
 
 def enter_campaign(
-    session: Session, secret: str, token: str, params: Mapping[str, str]
+    session: Session,
+    secret: str,
+    token: str,
+    params: Mapping[str, str],
+    *,
+    address: str,
+    browser_user: User | None,
+    limits: entries.EntryLimits,
 ) -> tuple[User, Campaign]:
-    """A worker arrives from a crowd platform with its ids in the query string."""
+    """A worker arrives from a crowd platform with its ids in the query string (see
+    phase1.entries for who they turn out to be)."""
     campaign = campaign_from_token(session, secret, token)
-    for platform, key in PLATFORM_PARAMS:
-        external = (params.get(key) or "").strip()
-        if external:
-            if len(external) > 128 or not external.isprintable():
-                raise InvalidInput(f"{key} is not a valid worker id")
-            user = auth_service.create_worker(
-                session,
-                display_name=f"{platform}:{external}",
-                platform=platform,
-                external_id=external,
-            )
-            return user, campaign
-    raise InvalidInput(
-        "this link needs the crowd platform's worker id (workerId or PROLIFIC_PID)",
-        code="no_worker_id",
+    user, _entry = entries.enter(
+        session, campaign, params, address=address, browser_user=browser_user, limits=limits
     )
+    return user, campaign

@@ -15,7 +15,14 @@ from tracklabel.auth.models import User
 from tracklabel.auth.repository import LIVE_SESSION
 from tracklabel.db import lock_row
 from tracklabel.media.models import Video
-from tracklabel.tasks.models import Campaign, CampaignVideo, Lease, Phase1Answer, Task
+from tracklabel.tasks.models import (
+    Campaign,
+    CampaignEntry,
+    CampaignVideo,
+    Lease,
+    Phase1Answer,
+    Task,
+)
 from tracklabel.tracks.models import Query, Track, TrackRevision
 
 
@@ -353,3 +360,73 @@ def campaign_answers_with_tracks(
     if track_id is not None:
         stmt = stmt.where(Task.track_id == track_id)
     return [(a, int(t)) for a, t in session.execute(stmt)]
+
+
+# ---- campaign entries (phase1.entries) --------------------------------------------------
+
+
+def find_entry(
+    session: Session, campaign_id: int, user_id: int, assignment_id: str | None
+) -> CampaignEntry | None:
+    cond = (
+        CampaignEntry.assignment_id.is_(None)
+        if assignment_id is None
+        else CampaignEntry.assignment_id == assignment_id
+    )
+    return session.scalar(
+        select(CampaignEntry)
+        .where(CampaignEntry.campaign_id == campaign_id, CampaignEntry.user_id == user_id, cond)
+        .order_by(CampaignEntry.id)
+        .limit(1)
+    )
+
+
+def latest_entry(session: Session, campaign_id: int, user_id: int) -> CampaignEntry | None:
+    """The entry the person came in by last (their current platform assignment)."""
+    return session.scalar(
+        select(CampaignEntry)
+        .where(CampaignEntry.campaign_id == campaign_id, CampaignEntry.user_id == user_id)
+        .order_by(CampaignEntry.last_entered_at.desc(), CampaignEntry.id.desc())
+        .limit(1)
+    )
+
+
+def user_by_assignment(
+    session: Session, platform: str, worker_id: str, assignment_id: str
+) -> User | None:
+    """Who entered with this platform assignment (or session) id before, in any campaign."""
+    return session.scalar(
+        select(User)
+        .join(CampaignEntry, CampaignEntry.user_id == User.id)
+        .where(
+            CampaignEntry.platform == platform,
+            CampaignEntry.worker_id == worker_id,
+            CampaignEntry.assignment_id == assignment_id,
+        )
+        .order_by(CampaignEntry.id)
+        .limit(1)
+    )
+
+
+def has_entries_or_leases(session: Session, user_id: int) -> bool:
+    entry = select(CampaignEntry.id).where(CampaignEntry.user_id == user_id)
+    lease = select(Lease.id).where(Lease.user_id == user_id)
+    return bool(session.scalar(select(or_(entry.exists(), lease.exists()))))
+
+
+def nth_newest_entry_from(
+    session: Session, campaign_id: int, address: str, since: dt.datetime, n: int
+) -> dt.datetime | None:
+    """When the ``n``-th newest entry into the campaign from ``address`` since ``since`` was
+    made; None when there are fewer."""
+    return session.scalar(
+        select(CampaignEntry.created_at)
+        .where(
+            CampaignEntry.campaign_id == campaign_id,
+            CampaignEntry.address == address,
+            CampaignEntry.created_at > since,
+        )
+        .order_by(CampaignEntry.created_at.desc())
+        .offset(n - 1)
+        .limit(1)
+    )

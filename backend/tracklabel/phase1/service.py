@@ -17,8 +17,8 @@ from tracklabel.db import Database, utcnow
 from tracklabel.errors import Conflict, Forbidden, InvalidInput, NotFound
 from tracklabel.gold import assign
 from tracklabel.media.models import Video
-from tracklabel.phase1 import campaigns, repository, revisions
-from tracklabel.tasks.models import Campaign, Lease, Phase1Answer, Task
+from tracklabel.phase1 import campaigns, entries, repository, revisions
+from tracklabel.tasks.models import Campaign, CampaignEntry, Lease, Phase1Answer, Task
 from tracklabel.tracks.models import Query, Track, TrackRevision
 
 log = logging.getLogger(__name__)
@@ -60,6 +60,10 @@ def next_assignment(
 def _claim(session: Session, campaign_id: int, user_id: int) -> int | None:
     repository.lock_claimant(session, user_id)
     campaign = campaigns.get_campaign(session, campaign_id)
+    user = session.get(User, user_id)
+    if user is None:
+        raise NotFound(f"user {user_id} does not exist")
+    entry = entries.require_entry(session, campaign_id, user)
     now = utcnow()
     current = repository.active_lease_for(session, user_id, campaign_id, now)
     if current is not None:
@@ -91,20 +95,26 @@ def _claim(session: Session, campaign_id: int, user_id: int) -> int | None:
             if task is None:
                 busy.append(candidate.id)
             elif repository.live_lease_count(session, task.id, now) < task.slots:
-                return _new_lease(session, task, user_id, campaign, now)
+                return _new_lease(session, task, user_id, campaign, now, entry)
     for task_id in busy:
         task = repository.lock_task(session, task_id)
         if task is not None and repository.live_lease_count(session, task.id, now) < task.slots:
-            return _new_lease(session, task, user_id, campaign, now)
+            return _new_lease(session, task, user_id, campaign, now, entry)
     return None
 
 
 def _new_lease(
-    session: Session, task: Task, user_id: int, campaign: Campaign, now: dt.datetime
+    session: Session,
+    task: Task,
+    user_id: int,
+    campaign: Campaign,
+    now: dt.datetime,
+    entry: CampaignEntry,
 ) -> int:
     lease = Lease(
         task_id=task.id,
         user_id=user_id,
+        entry_id=entry.id,
         acquired_at=now,
         heartbeat_at=now,
         expires_at=now + dt.timedelta(seconds=campaign.lease_seconds),

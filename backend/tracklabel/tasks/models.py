@@ -2,7 +2,16 @@ from __future__ import annotations
 
 import datetime as dt
 
-from sqlalchemy import JSON, Boolean, Float, ForeignKey, Integer, String, UniqueConstraint
+from sqlalchemy import (
+    JSON,
+    Boolean,
+    Float,
+    ForeignKey,
+    Index,
+    Integer,
+    String,
+    UniqueConstraint,
+)
 from sqlalchemy.orm import Mapped, mapped_column
 
 # Tasks refer to refinement queues and reviews: their tables must be in the metadata too.
@@ -65,6 +74,10 @@ class Lease(Base):
     heartbeat_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
     released_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime())
     submitted_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime())
+    # The campaign entry (platform assignment) this lease was claimed under, for payment.
+    entry_id: Mapped[int | None] = mapped_column(
+        ForeignKey("campaign_entries.id", ondelete="SET NULL")
+    )
 
 
 class Campaign(Base):
@@ -95,6 +108,29 @@ class CampaignVideo(Base):
     video_id: Mapped[int] = mapped_column(
         ForeignKey("videos.id", ondelete="CASCADE"), primary_key=True
     )
+
+
+class CampaignEntry(Base):
+    """A worker entered the campaign through its link (phase1.entries): with the crowd
+    platform's ids and the client's address. A phase-1 claim needs one (admins excepted)."""
+
+    __tablename__ = "campaign_entries"
+    __table_args__ = (
+        Index("ix_campaign_entries_campaign_user", "campaign_id", "user_id"),
+        Index("ix_campaign_entries_campaign_address", "campaign_id", "address", "created_at"),
+        Index("ix_campaign_entries_assignment", "platform", "worker_id", "assignment_id"),
+    )
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    campaign_id: Mapped[int] = mapped_column(ForeignKey("campaigns.id", ondelete="CASCADE"))
+    user_id: Mapped[int] = mapped_column(ForeignKey("users.id", ondelete="CASCADE"))
+    platform: Mapped[str | None] = mapped_column(String(32))  # mturk / prolific; None: a link
+    worker_id: Mapped[str | None] = mapped_column(String(128))  # workerId / PROLIFIC_PID
+    assignment_id: Mapped[str | None] = mapped_column(String(128))  # assignmentId / SESSION_ID
+    study_id: Mapped[str | None] = mapped_column(String(128))  # hitId / STUDY_ID
+    address: Mapped[str] = mapped_column(String(64))
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+    last_entered_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
 
 
 class Phase1Answer(Base):
