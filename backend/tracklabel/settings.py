@@ -46,8 +46,11 @@ class Settings(BaseSettings):
     login_window_seconds: int = Field(default=900, ge=1)
     # New entries into one campaign from one client address within the window (phase1.entries):
     # made-up worker ids cannot take a campaign's free work. Raise it for a lab behind one NAT.
-    entries_per_address: int = Field(default=30, ge=1)
+    entries_per_address: int = Field(default=20, ge=1)
     entry_window_seconds: int = Field(default=3600, ge=1)
+    # Unsubmitted phase-1 segments one worker may hold at once, over all campaigns (one per
+    # campaign in any case: asking again resumes it).
+    max_active_leases: int = Field(default=2, ge=1)
     frontend_dist: Path = REPO_ROOT / "frontend" / "dist"
     # Unset: Secure cookies in production (served over HTTPS), plain HTTP cookies otherwise.
     cookie_secure: bool | None = None

@@ -16,38 +16,15 @@ import pytest
 from fastapi.testclient import TestClient
 from sqlalchemy import func, select
 
-from tests import factories
+from tests.security.crowd import browser, campaign, enter
 from tracklabel.db import Database
 from tracklabel.media.storage import MediaStore
 from tracklabel.tasks.models import Lease, Phase1Answer
 
-T = 6
-
 
 @pytest.fixture
 def two_campaigns(admin_client: TestClient, db: Database, store: MediaStore, tmp_path: Path):  # type: ignore[no-untyped-def]
-    out = []
-    for i in range(2):
-        vid, _v, _p = factories.synth_video(db, store, tmp_path, frames=T, name=f"v{i}")
-        factories.manual_queries(db, store, vid, [(0, 20.5, 30.5), (0, 40.5, 50.5)])
-        r = admin_client.post(
-            "/api/campaigns", json={"name": f"c{i}-{uuid.uuid4().hex[:6]}", "video_ids": [vid]}
-        )
-        assert r.status_code == 201, r.text
-        out.append({**r.json(), "video_id": vid})
-    return out
-
-
-def browser(app, address: str = "198.51.100.10") -> TestClient:  # type: ignore[no-untyped-def]
-    return TestClient(app, client=(address, 50000))
-
-
-def enter(c: TestClient, campaign: dict, **params: str):  # type: ignore[no-untyped-def, type-arg]
-    token = campaign["link"].rsplit("/c/", 1)[1]
-    r = c.post(f"/api/phase1/enter/{token}", json={"params": params})
-    if r.status_code == 200:
-        c.headers["X-CSRF-Token"] = r.json()["csrf_token"]
-    return r
+    return [campaign(admin_client, db, store, tmp_path) for _ in range(2)]
 
 
 def lease_count(db: Database, **where: int) -> int:

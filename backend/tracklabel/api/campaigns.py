@@ -32,6 +32,12 @@ class CampaignIn(BaseModel):
     redirect_url: str | None = Field(default=None, max_length=1024)
     # Imported gold videos mixed in at the gold share (each gets a copy for this campaign).
     gold_video_ids: list[Id] = Field(default_factory=list, max_length=1000)
+    # Entry needs MTurk's assignmentId and hitId, or Prolific's SESSION_ID and STUDY_ID.
+    require_platform_ids: bool = False
+    # A new lease lasts this long (at most lease_seconds) until its first saved answer.
+    first_answer_seconds: int = Field(default=300, ge=30, le=7 * 86400)
+    # Workers answering faster (median seconds per frame) are flagged in the payment sheet.
+    min_seconds_per_frame: Finite = Field(default=0.0, ge=0, le=3600)
 
 
 class CampaignPatch(BaseModel):
@@ -47,6 +53,9 @@ class CampaignOut(BaseModel):
     gold_share: float
     completion_code: str
     redirect_url: str | None
+    require_platform_ids: bool
+    first_answer_seconds: int
+    min_seconds_per_frame: float
     status: str
     created_at: dt.datetime
     link: str
@@ -109,6 +118,9 @@ def _out(request: Request, secret: str, session: SessionDep, c: Campaign) -> dic
         "gold_share": c.gold_share,
         "completion_code": c.completion_code,
         "redirect_url": c.redirect_url,
+        "require_platform_ids": c.require_platform_ids,
+        "first_answer_seconds": c.first_answer_seconds,
+        "min_seconds_per_frame": c.min_seconds_per_frame,
         "status": c.status,
         "created_at": c.created_at,
         "link": f"{request.base_url}c/{token}",

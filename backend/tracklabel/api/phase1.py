@@ -197,10 +197,16 @@ def resolve_campaign(
     responses={204: {"description": "no work left in this campaign"}},
 )
 def next_assignment(
-    campaign_id: Id, user: CurrentUser, db: DatabaseDep, session: SessionDep
+    campaign_id: Id,
+    user: CurrentUser,
+    db: DatabaseDep,
+    session: SessionDep,
+    settings: SettingsDep,
 ) -> AssignmentOut | Response:
     """The worker's current segment (to resume), else a new one under a lease."""
-    lease_id = service.next_assignment(db, campaign_id, user.id, session)
+    lease_id = service.next_assignment(
+        db, campaign_id, user.id, session, max_active_leases=settings.max_active_leases
+    )
     if lease_id is None:
         return Response(status_code=status.HTTP_204_NO_CONTENT)
     return _assignment_out(service.get_assignment(session, lease_id, user))

@@ -42,6 +42,10 @@ class CampaignSpec:
     redirect_url: str | None = None
     # Imported gold videos to mix in (each gets a copy for this campaign; see gold.copies).
     gold_video_ids: Sequence[int] = ()
+    # Crowd rules (phase1.entries, service): see tasks.models.Campaign.
+    require_platform_ids: bool = False
+    first_answer_seconds: int = 300
+    min_seconds_per_frame: float = 0.0
 
 
 @dataclass
@@ -92,6 +96,10 @@ def create_campaign(
         raise Conflict(f"a campaign named {name!r} already exists")
     if spec.segment_length < 0 or spec.redundancy < 1 or spec.lease_seconds < 30:
         raise InvalidInput("segment length must be >= 0, redundancy >= 1, lease >= 30 s")
+    if spec.first_answer_seconds < 30:
+        raise InvalidInput("the first-answer deadline must be at least 30 s")
+    if not 0 <= spec.min_seconds_per_frame <= 3600:
+        raise InvalidInput("the minimum seconds per frame must be between 0 and 3600")
     if not 0 <= spec.gold_share <= 1:
         raise InvalidInput("the gold share must be between 0 and 1")
     if spec.redirect_url and not spec.redirect_url.startswith(("https://", "http://")):
@@ -116,6 +124,9 @@ def create_campaign(
         gold_share=spec.gold_share,
         completion_code=spec.completion_code or secrets.token_hex(4).upper(),
         redirect_url=spec.redirect_url,
+        require_platform_ids=spec.require_platform_ids,
+        first_answer_seconds=spec.first_answer_seconds,
+        min_seconds_per_frame=spec.min_seconds_per_frame,
         created_by=author_id,
     )
     session.add(campaign)

@@ -60,7 +60,7 @@ class PlatformIds:
 class EntryLimits:
     """New entries into one campaign from one client address within a sliding window."""
 
-    per_address: int = 30
+    per_address: int = 20
     window_seconds: int = 3600
 
 
@@ -160,6 +160,12 @@ def enter(
     """The identity entering ``campaign`` with the platform's ``params`` from this browser
     (``browser_user``: its session's user, if any), and its entry."""
     ids = platform_ids(params)
+    if campaign.require_platform_ids and (ids.assignment_id is None or ids.study_id is None):
+        names = "assignmentId and hitId" if ids.platform == "mturk" else "SESSION_ID and STUDY_ID"
+        raise InvalidInput(
+            f"this campaign needs the platform's {names} in the link: open it from the platform",
+            code="no_platform_ids",
+        )
     now = utcnow()
     first = auth_repository.get_user_by_external_id(session, ids.platform, ids.worker_id)
     if first is None:

@@ -93,6 +93,24 @@ def active_lease_for(
     )
 
 
+def open_lease_count(session: Session, user_id: int, now: dt.datetime) -> int:
+    """Live, unsubmitted phase-1 leases the person holds, in every campaign."""
+    return int(
+        session.scalar(
+            select(func.count(Lease.id))
+            .join(Task, Task.id == Lease.task_id)
+            .where(
+                Lease.user_id == user_id,
+                Task.kind == "phase1",
+                Lease.submitted_at.is_(None),
+                Lease.released_at.is_(None),
+                Lease.expires_at > now,
+            )
+        )
+        or 0
+    )
+
+
 def expired_unsubmitted_leases(
     session: Session, user_id: int, campaign_id: int, now: dt.datetime
 ) -> list[Lease]:

@@ -31,7 +31,12 @@ def _is_sqlite_busy(exc: OperationalError) -> bool:
 
 
 def next_assignment(
-    db: Database, campaign_id: int, user_id: int, request_session: Session | None = None
+    db: Database,
+    campaign_id: int,
+    user_id: int,
+    request_session: Session | None = None,
+    *,
+    max_active_leases: int = 2,
 ) -> int | None:
     """The worker's current assignment, else a new one; None when there is no work left.
 
@@ -47,7 +52,7 @@ def next_assignment(
     for attempt in range(8):
         try:
             with db.session() as session:
-                return _claim(session, campaign_id, user_id)
+                return _claim(session, campaign_id, user_id, max_active_leases)
         except OperationalError as exc:
             if not _is_sqlite_busy(exc) or attempt == 7:
                 raise
@@ -57,7 +62,7 @@ def next_assignment(
     return None
 
 
-def _claim(session: Session, campaign_id: int, user_id: int) -> int | None:
+def _claim(session: Session, campaign_id: int, user_id: int, max_active_leases: int) -> int | None:
     repository.lock_claimant(session, user_id)
     campaign = campaigns.get_campaign(session, campaign_id)
     user = session.get(User, user_id)
@@ -72,7 +77,7 @@ def _claim(session: Session, campaign_id: int, user_id: int) -> int | None:
     for lease in repository.expired_unsubmitted_leases(session, user_id, campaign_id, now):
         task = repository.lock_task(session, lease.task_id)
         if task is not None and repository.live_lease_count(session, task.id, now) < task.slots:
-            _extend(lease, campaign.lease_seconds, now)
+            _extend(lease, _term(lease, campaign), now)
             lease.released_at = None
             return lease.id
     if campaign.status == "closed":
@@ -81,6 +86,13 @@ def _claim(session: Session, campaign_id: int, user_id: int) -> int | None:
         )
     if campaign.status != "active":
         raise Conflict("this campaign is paused; please come back later", code="paused")
+    held = repository.open_lease_count(session, user_id, now)
+    if held >= max_active_leases:
+        raise Conflict(
+            f"you already hold {held} unfinished segments in other campaigns: "
+            "submit one of them first",
+            code="too_many_leases",
+        )
     # Many workers ask at once, and all see the same first candidates: a task another claim
     # holds right now is passed over, not waited for (else every claim would queue behind
     # the one before, on each candidate in turn, holding a database connection all along).
@@ -117,12 +129,21 @@ def _new_lease(
         entry_id=entry.id,
         acquired_at=now,
         heartbeat_at=now,
-        expires_at=now + dt.timedelta(seconds=campaign.lease_seconds),
+        expires_at=now + dt.timedelta(seconds=_term(None, campaign)),
     )
     session.add(lease)
     session.flush()
     log.info("phase1.lease.acquired lease_id=%s task_id=%s", lease.id, task.id)
     return lease.id
+
+
+def _term(lease: Lease | None, campaign: Campaign) -> int:
+    """How long a (new, if None) lease lasts from now: the lease time once it has an answer,
+    before that the first-answer deadline (a claim that never answers returns its task soon:
+    squatting costs the squatter a new claim every few minutes, not the campaign its work)."""
+    if lease is not None and lease.first_answer_at is not None:
+        return campaign.lease_seconds
+    return min(campaign.first_answer_seconds, campaign.lease_seconds)
 
 
 def _extend(lease: Lease, lease_seconds: int, now: dt.datetime) -> None:
@@ -187,8 +208,9 @@ def heartbeat(session: Session, lease_id: int, user: User) -> Lease:
     if lease.submitted_at is not None:
         raise Conflict("this segment is submitted", code="submitted")
     if lease.expires_at > utcnow():
-        _extend(lease, p.campaign.lease_seconds, utcnow())
-    elif not _keep_alive(session, lease, p.task.slots, p.campaign.lease_seconds):
+        if lease.first_answer_at is not None:  # before the first answer: the deadline stands
+            _extend(lease, p.campaign.lease_seconds, utcnow())
+    elif not _keep_alive(session, lease, p.task.slots, _term(lease, p.campaign)):
         raise Conflict(
             "your time for this segment ran out and it was given to someone else",
             code="lease_expired",
@@ -288,6 +310,10 @@ def save_answers(
             if stored[key].lease_id != lease.id:
                 raise Conflict(f"idempotency key {key!r} was used for another assignment")
         saved = [SavedAnswer(k, stored[k].frame) for k in keys]
+    if lease.first_answer_at is None:  # the first answer: the lease runs its full time now
+        lease.first_answer_at = now
+        if lease.expires_at > now:
+            _extend(lease, target.lease_seconds, now)
     active = _keep_alive(session, lease, target.slots, target.lease_seconds)
     session.flush()
     log.debug("phase1.label.saved lease_id=%s n=%s new=%s", lease.id, len(items), len(inserted))

@@ -11,6 +11,7 @@ from sqlalchemy import (
     Integer,
     String,
     UniqueConstraint,
+    false,
 )
 from sqlalchemy.orm import Mapped, mapped_column
 
@@ -74,6 +75,8 @@ class Lease(Base):
     heartbeat_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
     released_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime())
     submitted_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime())
+    # The first saved answer's time: until then the lease runs on the first-answer deadline.
+    first_answer_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime())
     # The campaign entry (platform assignment) this lease was claimed under, for payment.
     entry_id: Mapped[int | None] = mapped_column(
         ForeignKey("campaign_entries.id", ondelete="SET NULL")
@@ -95,6 +98,14 @@ class Campaign(Base):
     completion_code: Mapped[str] = mapped_column(String(64))
     redirect_url: Mapped[str | None] = mapped_column(String(1024))
     status: Mapped[str] = mapped_column(String(16), default="active")  # active / paused
+    # Entry needs the platform's assignment/session and HIT/study ids (phase1.entries).
+    require_platform_ids: Mapped[bool] = mapped_column(
+        Boolean, default=False, server_default=false()
+    )
+    # A new lease lasts this long (at most lease_seconds) until its first saved answer.
+    first_answer_seconds: Mapped[int] = mapped_column(Integer, default=300, server_default="300")
+    # Workers answering faster than this (median seconds per frame) are flagged for payment.
+    min_seconds_per_frame: Mapped[float] = mapped_column(Float, default=0.0, server_default="0")
     created_by: Mapped[int | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"))
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
 
