@@ -588,14 +588,7 @@ TABLE: dict[str, Row] = {
 
 # Calls that answer otherwise on main today, each a hole that a change under way closes. The
 # test checks that each is still open, so an entry cannot outlive its fix (then delete it).
-OPEN_HOLES = {
-    # issue 9 item 5 (security): a worker works only in the campaigns whose link they
-    # entered; staff never entered one.
-    ("POST /api/phase1/campaigns/{campaign_id}/next", "foreign_worker"),
-    ("POST /api/phase1/campaigns/{campaign_id}/next", "refiner"),
-    ("POST /api/phase1/campaigns/{campaign_id}/next", "other_refiner"),
-    ("POST /api/phase1/campaigns/{campaign_id}/next", "admin"),
-}
+OPEN_HOLES: set[tuple[str, str]] = set()
 
 
 def route_table(app: FastAPI) -> set[str]:
