@@ -419,7 +419,11 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        /** Resolve Campaign */
+        /**
+         * Resolve Campaign
+         * @description The campaign of a link, for someone signed in by a personal link: having the link
+         *     lets them work in it (an entry, phase1.entries.grant).
+         */
         get: operations["resolve_campaign_api_phase1_campaigns_resolve__token__get"];
         put?: never;
         post?: never;
@@ -1432,6 +1436,8 @@ export interface components {
              * Format: date-time
              */
             created_at: string;
+            /** First Answer Seconds */
+            first_answer_seconds: number;
             /** Gold Share */
             gold_share: number;
             /** Gold Tasks */
@@ -1444,12 +1450,16 @@ export interface components {
             lease_seconds: number;
             /** Link */
             link: string;
+            /** Min Seconds Per Frame */
+            min_seconds_per_frame: number;
             /** Name */
             name: string;
             /** Redirect Url */
             redirect_url: string | null;
             /** Redundancy */
             redundancy: number;
+            /** Require Platform Ids */
+            require_platform_ids: boolean;
             /** Segment Length */
             segment_length: number;
             /** Skipped Tracks */
@@ -1470,6 +1480,11 @@ export interface components {
             /** Completion Code */
             completion_code?: string | null;
             /**
+             * First Answer Seconds
+             * @default 300
+             */
+            first_answer_seconds?: number;
+            /**
              * Gold Share
              * @default 0
              */
@@ -1481,6 +1496,11 @@ export interface components {
              * @default 1800
              */
             lease_seconds?: number;
+            /**
+             * Min Seconds Per Frame
+             * @default 0
+             */
+            min_seconds_per_frame?: number;
             /** Name */
             name: string;
             /** Redirect Url */
@@ -1490,6 +1510,11 @@ export interface components {
              * @default 1
              */
             redundancy?: number;
+            /**
+             * Require Platform Ids
+             * @default false
+             */
+            require_platform_ids?: boolean;
             /**
              * Segment Length
              * @default 0
@@ -1507,6 +1532,8 @@ export interface components {
              * Format: date-time
              */
             created_at: string;
+            /** First Answer Seconds */
+            first_answer_seconds: number;
             /** Gold Share */
             gold_share: number;
             /** Gold Video Ids */
@@ -1517,12 +1544,16 @@ export interface components {
             lease_seconds: number;
             /** Link */
             link: string;
+            /** Min Seconds Per Frame */
+            min_seconds_per_frame: number;
             /** Name */
             name: string;
             /** Redirect Url */
             redirect_url: string | null;
             /** Redundancy */
             redundancy: number;
+            /** Require Platform Ids */
+            require_platform_ids: boolean;
             /** Segment Length */
             segment_length: number;
             /** Status */
