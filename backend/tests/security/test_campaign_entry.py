@@ -74,10 +74,10 @@ def test_a_personal_link_opens_only_its_campaign(
     w.headers["X-CSRF-Token"] = s.json()["csrf_token"]
     assert w.post(f"/api/phase1/campaigns/{one['id']}/next").status_code == 200
     assert w.post(f"/api/phase1/campaigns/{two['id']}/next").status_code == 403
-    # having campaign 2's link (resolved after signing in) lets them in there too
+    # resolving campaign 2's link is no entry into it
     ctoken = two["link"].rsplit("/c/", 1)[1]
     assert w.get(f"/api/phase1/campaigns/resolve/{ctoken}").status_code == 200
-    assert w.post(f"/api/phase1/campaigns/{two['id']}/next").status_code == 200
+    assert w.post(f"/api/phase1/campaigns/{two['id']}/next").status_code == 403
 
 
 def test_a_copied_worker_id_is_someone_else(

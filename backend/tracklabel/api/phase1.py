@@ -23,8 +23,8 @@ from tracklabel.api.params import Finite, FrameIndex, Id, LinkToken
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import SessionOut
 from tracklabel.auth import service as auth_service
-from tracklabel.auth.models import Role, User
-from tracklabel.phase1 import campaigns, entries, repository, service
+from tracklabel.auth.models import User
+from tracklabel.phase1 import campaigns, repository, service
 
 router = APIRouter(prefix="/api/phase1", tags=["phase1"], route_class=TransactionalRoute)
 
@@ -177,17 +177,11 @@ def enter(
 
 @router.get("/campaigns/resolve/{token}")
 def resolve_campaign(
-    token: LinkToken,
-    request: Request,
-    user: CurrentUser,
-    session: SessionDep,
-    settings: SettingsDep,
+    token: LinkToken, _user: CurrentUser, session: SessionDep, settings: SettingsDep
 ) -> CampaignRef:
-    """The campaign of a link, for someone signed in by a personal link: having the link
-    lets them work in it (an entry, phase1.entries.grant)."""
+    """The campaign of a link. Resolving is no entry: a personal link's worker works in the
+    campaign the admin made them for (phase1.entries.grant), entrants come through /enter."""
     c = campaigns.campaign_from_token(session, settings.secret_key, token)
-    if user.role == Role.worker:
-        entries.grant(session, c, user, client_address(request))
     return CampaignRef(id=c.id, name=c.name, status=c.status)
 
 

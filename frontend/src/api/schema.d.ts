@@ -421,8 +421,8 @@ export interface paths {
         };
         /**
          * Resolve Campaign
-         * @description The campaign of a link, for someone signed in by a personal link: having the link
-         *     lets them work in it (an entry, phase1.entries.grant).
+         * @description The campaign of a link. Resolving is no entry: a personal link's worker works in the
+         *     campaign the admin made them for (phase1.entries.grant), entrants come through /enter.
          */
         get: operations["resolve_campaign_api_phase1_campaigns_resolve__token__get"];
         put?: never;
