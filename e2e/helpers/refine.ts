@@ -46,8 +46,20 @@ export async function createRefineFixture(
   const tracks = (await (await request.get(`/api/videos/${fx.videoId}/tracks`)).json()) as { id: number; head_revision_id: number | null }[];
   const track = tracks.find((t) => t.id === fx.trackId);
   expect(track?.head_revision_id, "the phase-1 consensus revision").toBeTruthy();
+  const { queueId, queueName, refiners } = await queueForRefinement(request, headers, fx.videoId, prefix, options.refiners ?? 1);
+  return { ...fx, queueId, queueName, phase1RevisionId: track?.head_revision_id ?? -1, phase1, refiners };
+}
+
+/** New refiner accounts (admin API) and a refinement queue with the video's tracks queued. */
+export async function queueForRefinement(
+  request: APIRequestContext,
+  headers: Record<string, string>,
+  videoId: number,
+  prefix: string,
+  count: number,
+): Promise<{ queueId: number; queueName: string; refiners: string[] }> {
   const refiners: string[] = [];
-  for (let i = 0; i < (options.refiners ?? 1); i++) {
+  for (let i = 0; i < count; i++) {
     const username = uniqueName(`${prefix}-refiner${String(i + 1)}`).slice(0, 60);
     const r = await request.post("/api/users", { headers, data: { username, password: REFINER_PASSWORD, role: "refiner" } });
     expect(r.status(), await r.text()).toBe(201);
@@ -57,56 +69,75 @@ export async function createRefineFixture(
   const q = await request.post("/api/refine/queues", { headers, data: { name: queueName } });
   expect(q.status(), await q.text()).toBe(201);
   const queueId = ((await q.json()) as { id: number }).id;
-  const e = await request.post(`/api/refine/queues/${String(queueId)}/tracks`, { headers, data: { video_ids: [fx.videoId] } });
+  const e = await request.post(`/api/refine/queues/${String(queueId)}/tracks`, { headers, data: { video_ids: [videoId] } });
   expect(e.status(), await e.text()).toBe(200);
-  expect(((await e.json()) as { queued: number }).queued).toBe(1);
-  return { ...fx, queueId, queueName, phase1RevisionId: track?.head_revision_id ?? -1, phase1, refiners };
+  expect(((await e.json()) as { queued: number }).queued).toBeGreaterThan(0);
+  return { queueId, queueName, refiners };
+}
+
+export interface Answer {
+  frame: number;
+  visible: boolean;
+  x: number | null;
+  y: number | null;
+}
+
+/**
+ * A crowd worker enters the campaign's link, takes its one segment, answers every frame with
+ * `answer(frame)` (in requests of at most 500 answers, the API's limit) and submits: with
+ * redundancy 1 the track's phase-1 consensus revision is those answers.
+ */
+export async function labelPhase1(baseURL: string, campaign: { id: number; link: string }, answer: (frame: number) => Answer): Promise<Answer[]> {
+  const worker = await playwrightRequest.newContext({ baseURL });
+  try {
+    const token = new URL(campaign.link).pathname.split("/").pop() ?? "";
+    const enter = await worker.post(`/api/phase1/enter/${token}`, { data: { params: { workerId: uniqueName("refine-worker") } } });
+    expect(enter.status(), await enter.text()).toBe(200);
+    const headers = { "X-CSRF-Token": ((await enter.json()) as { csrf_token: string }).csrf_token };
+    const next = await worker.post(`/api/phase1/campaigns/${String(campaign.id)}/next`, { headers });
+    expect(next.status(), await next.text()).toBe(200);
+    const a = (await next.json()) as { id: number; frames: number[] };
+    const answers = a.frames.map(answer);
+    for (let i = 0; i < answers.length; i += 500) {
+      const chunk = answers.slice(i, i + 500).map((x) => ({ ...x, idempotency_key: `refine-${String(a.id)}-${String(x.frame)}-${Math.random().toString(36).slice(2, 8)}` }));
+      const saved = await worker.post(`/api/phase1/assignments/${String(a.id)}/answers`, { headers, data: { answers: chunk } });
+      expect(saved.status(), await saved.text()).toBe(200);
+    }
+    const submit = await worker.post(`/api/phase1/assignments/${String(a.id)}/submit`, { headers });
+    expect(submit.status(), await submit.text()).toBe(200);
+    return answers;
+  } finally {
+    await worker.dispose();
+  }
 }
 
 /** The worker answers every frame: the truth + (1.25, -0.75) px, Hidden where occluded. */
 async function answerAsWorker(baseURL: string, fx: Phase1Fixture): Promise<[number, number, boolean][]> {
-  const worker = await playwrightRequest.newContext({ baseURL });
-  try {
-    const token = new URL(fx.campaign.link).pathname.split("/").pop() ?? "";
-    const enter = await worker.post(`/api/phase1/enter/${token}`, { data: { params: { workerId: uniqueName("refine-worker") } } });
-    expect(enter.status(), await enter.text()).toBe(200);
-    const headers = { "X-CSRF-Token": ((await enter.json()) as { csrf_token: string }).csrf_token };
-    const next = await worker.post(`/api/phase1/campaigns/${String(fx.campaign.id)}/next`, { headers });
-    expect(next.status(), await next.text()).toBe(200);
-    const a = (await next.json()) as { id: number; frames: number[] };
-    const { points, occluded, queryFrame, query } = fx.clip.track;
-    const answers = a.frames.map((frame) => ({
-      idempotency_key: `refine-${String(a.id)}-${String(frame)}-${Math.random().toString(36).slice(2, 8)}`,
-      frame,
-      visible: !occluded[frame],
-      x: occluded[frame] ? null : Math.min(fx.clip.width - 1, (points[frame]?.[0] ?? 0) + 1.25),
-      y: occluded[frame] ? null : Math.max(0, (points[frame]?.[1] ?? 0) - 0.75),
-    }));
-    const saved = await worker.post(`/api/phase1/assignments/${String(a.id)}/answers`, { headers, data: { answers } });
-    expect(saved.status(), await saved.text()).toBe(200);
-    const submit = await worker.post(`/api/phase1/assignments/${String(a.id)}/submit`, { headers });
-    expect(submit.status(), await submit.text()).toBe(200);
-    // What the consensus holds (k = 1): the answers; hidden frames carry the last visible click.
-    const out: [number, number, boolean][] = [];
-    let last: [number, number] = [query.x, query.y];
-    for (let t = 0; t < fx.clip.numFrames; t++) {
-      if (t === queryFrame) {
-        last = [query.x, query.y];
-        out.push([query.x, query.y, true]);
-        continue;
-      }
-      const ans = answers.find((x) => x.frame === t);
-      if (ans?.visible && ans.x !== null && ans.y !== null) {
-        last = [ans.x, ans.y];
-        out.push([ans.x, ans.y, true]);
-      } else {
-        out.push([last[0], last[1], false]);
-      }
+  const { points, occluded, queryFrame, query } = fx.clip.track;
+  const answers = await labelPhase1(baseURL, fx.campaign, (frame) => ({
+    frame,
+    visible: !occluded[frame],
+    x: occluded[frame] ? null : Math.min(fx.clip.width - 1, (points[frame]?.[0] ?? 0) + 1.25),
+    y: occluded[frame] ? null : Math.max(0, (points[frame]?.[1] ?? 0) - 0.75),
+  }));
+  // What the consensus holds (k = 1): the answers; hidden frames carry the last visible click.
+  const out: [number, number, boolean][] = [];
+  let last: [number, number] = [query.x, query.y];
+  for (let t = 0; t < fx.clip.numFrames; t++) {
+    if (t === queryFrame) {
+      last = [query.x, query.y];
+      out.push([query.x, query.y, true]);
+      continue;
     }
-    return out;
-  } finally {
-    await worker.dispose();
+    const ans = answers.find((x) => x.frame === t);
+    if (ans?.visible && ans.x !== null && ans.y !== null) {
+      last = [ans.x, ans.y];
+      out.push([ans.x, ans.y, true]);
+    } else {
+      out.push([last[0], last[1], false]);
+    }
   }
+  return out;
 }
 
 /** A browser context logged in as `username` (its own cookies and storage). */

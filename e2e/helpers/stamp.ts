@@ -76,7 +76,6 @@ export async function decodeCanvasStamp(canvas: Locator): Promise<number | null>
 const GRID = 4;
 const SYNC = [1, 0, 1, 0] as const;
 const DATA_BITS = 11;
-const DARK_BELOW = 128;
 
 export function stampBlockSize(width: number, height: number): number {
   return 8 * Math.max(1, Math.floor(Math.min(width, height) / 512));
@@ -87,17 +86,28 @@ export function stampBlockSize(width: number, height: number): number {
  * pixel grid, or null if the image carries no valid stamp.
  */
 export function decodeStamp(pixels: Uint8ClampedArray, width: number, height: number): number | null {
-  const b = stampBlockSize(width, height);
-  const side = (GRID + 2) * b;
-  if (side > width || side > height || pixels.length < width * height * 4) return null;
-
-  const dark = (x: number, y: number): boolean => {
+  if (pixels.length < width * height * 4) return null;
+  return decodeStampWith(width, height, (x, y) => {
     const col = Math.min(Math.floor(x), width - 1);
     const row = Math.min(Math.floor(y), height - 1);
     const i = (row * width + col) * 4;
-    const mean = ((pixels[i] ?? 0) + (pixels[i + 1] ?? 0) + (pixels[i + 2] ?? 0)) / 3;
-    return mean < DARK_BELOW;
-  };
+    return ((pixels[i] ?? 0) + (pixels[i + 1] ?? 0) + (pixels[i + 2] ?? 0)) / 3;
+  });
+}
+
+/**
+ * The decoder itself, over a function giving the mean of R, G, B at a point of the original
+ * frame (in its pixels). Self-contained (no outer names), so benchmarks can inject its source
+ * into a page and decode every frame the page paints, in the page.
+ */
+export function decodeStampWith(width: number, height: number, mean: (x: number, y: number) => number): number | null {
+  const grid = 4;
+  const sync = [1, 0, 1, 0];
+  const dataBits = 11;
+  const b = 8 * Math.max(1, Math.floor(Math.min(width, height) / 512));
+  const side = (grid + 2) * b;
+  if (side > width || side > height) return null;
+  const dark = (x: number, y: number): boolean => mean(x, y) < 128;
 
   // The white ring around the grid: 8 points on its middle line.
   const ring = [0.5 * b, 3 * b, 5.5 * b];
@@ -109,16 +119,16 @@ export function decodeStamp(pixels: Uint8ClampedArray, width: number, height: nu
   }
 
   const bits: number[] = [];
-  for (let k = 0; k < GRID * GRID; k++) {
-    const r = Math.floor(k / GRID);
-    const c = k % GRID;
+  for (let k = 0; k < grid * grid; k++) {
+    const r = Math.floor(k / grid);
+    const c = k % grid;
     bits.push(dark((1.5 + c) * b, (1.5 + r) * b) ? 1 : 0);
   }
-  if (SYNC.some((s, i) => bits[i] !== s)) return null;
-  const payload = bits.slice(SYNC.length);
+  if (sync.some((s, i) => bits[i] !== s)) return null;
+  const payload = bits.slice(sync.length);
   if (payload.reduce((a, v) => a + v, 0) % 2 !== 0) return null;
   let t = 0;
-  for (const bit of payload.slice(0, DATA_BITS)) t = (t << 1) | bit;
+  for (const bit of payload.slice(0, dataBits)) t = (t << 1) | bit;
   return t;
 }
 

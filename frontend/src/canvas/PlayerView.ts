@@ -20,7 +20,9 @@ import { ZoomView } from "./ZoomView";
  *
  * The canvas tells tests and tools what it shows: `data-frame` (drawn), `data-wanted`,
  * `data-playing`, `data-point-x/-y/-visible` (the selected track at the drawn frame),
- * `data-cached` (frames decoded), and ZoomView's viewport attributes.
+ * `data-cached` (frames decoded), `data-play-shown` / `data-play-late` (frames shown by the
+ * current or last playback, and how many of them after their time), and ZoomView's viewport
+ * attributes.
  */
 
 export type PlayerMode = "edit" | "view";
@@ -315,6 +317,8 @@ export class PlayerView {
     this.cache.setMotion(this.motion);
     void this.cache.setCursor(from).catch(() => undefined);
     this.playStats = { shown: 0, late: 0 };
+    this.view.canvas.dataset.playShown = "0";
+    this.view.canvas.dataset.playLate = "0";
     this.play = { start: performance.now(), startFrame: from, direction, raf: 0, k: 0 };
     this.view.canvas.dataset.playing = "true";
     for (const l of this.listeners.playing) l(true);
@@ -375,6 +379,8 @@ export class PlayerView {
           this.playStats.late += 1;
           p.start = now - p.k * period;
         }
+        this.view.canvas.dataset.playShown = String(this.playStats.shown);
+        this.view.canvas.dataset.playLate = String(this.playStats.late);
       } else if (!this.cache.isLoading(next)) {
         void this.cache.setCursor(next).catch(() => undefined);
       }
@@ -404,7 +410,7 @@ export class PlayerView {
     this.setWaiting(false);
     this.updatePointData();
     this.drawOverlay();
-    playerProbe()?.drawn(index);
+    playerProbe()?.drawn(index, this.view.canvas);
     for (const l of this.listeners.drawn) l(index);
   }
 

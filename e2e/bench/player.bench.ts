@@ -1,0 +1,473 @@
+import { execFileSync } from "node:child_process";
+import { chromium as playwrightChromium, expect, test, type BrowserContext, type CDPSession, type Page } from "@playwright/test";
+import { chromium } from "../chromium";
+import { createBenchTrack, type BenchTrack } from "../helpers/benchVideo";
+import { refinerContext } from "../helpers/refine";
+import { decodeStampWith } from "../helpers/stamp";
+
+/**
+ * The refiner's player (issue 8, PRODUCT.md experience targets), in real Chromium against the
+ * real server, on stamped synthetic videos (1280×720 and 1920×1080, 600 frames, JPEG): every
+ * frame painted is checked by the index stamped in its pixels (decoded in the page right after
+ * each draw). Beside it, in the same run, a bare page that only draws pre-decoded ImageBitmaps
+ * on a canvas of the same size, with the same keys. Figures:
+ *  - keypress → frame painted, p50 / p95 / p99, for ±1 and ±5 steps with a warm cache, player
+ *    and bare page (target: player p95 ≤ 1.2 × bare p95);
+ *  - holding D through the whole video and then A back: the longest time from a key repeat to
+ *    its frame (or a later one) painted (target ≤ 50 ms);
+ *  - a cold jump (timeline click to a frame never loaded): click → frame painted (p95 ≤ 150 ms);
+ *  - playback at the video's fps: frames shown after their time (target < 1 %);
+ *  - peak JS heap; frames held by the cache against its capacity.
+ * And the memory test: a 1,000-frame 1080p video held through end to end, the renderer's
+ * resident memory and the cache's frames measured against the stated bound.
+ *
+ * Time: "painted" is the first moment after the browser painted the drawn frame (a message
+ * posted from the requestAnimationFrame after the draw: src/canvas/playerProbe.ts); the key's
+ * time is its event timestamp (a capture listener installed before the app loads).
+ */
+
+const FRAMES = Number(process.env.BENCH_PLAYER_FRAMES ?? 600);
+const MEMORY_FRAMES = Number(process.env.BENCH_PLAYER_MEMORY_FRAMES ?? 1000);
+const FPS = 30;
+const THINK_MS = 150;
+/** Typical keyboard auto-repeat (X11 and macOS defaults are 25–33 per second). */
+const REPEAT_MS = 33;
+const START = Math.min(100, Math.floor(FRAMES / 4));
+const PLAYER = "canvas.player-canvas";
+const TARGETS = { stepRatio: 1.2, stallMs: 50, coldP95Ms: 150, latePct: 1 };
+
+interface Draw {
+  frame: number;
+  drawnAt: number;
+  paintedAt: number;
+  seen?: number | null;
+}
+interface KeyEvent {
+  key: string;
+  t: number;
+  repeat: boolean;
+}
+
+function percentile(values: number[], p: number): number {
+  const sorted = [...values].sort((a, b) => a - b);
+  if (sorted.length === 0) return NaN;
+  const i = Math.min(sorted.length - 1, Math.max(0, Math.ceil((p / 100) * sorted.length) - 1));
+  return sorted[i] ?? NaN;
+}
+
+const f1 = (v: number) => (Number.isFinite(v) ? v.toFixed(1) : "n/a");
+const pct = (values: number[]) => `p50 ${f1(percentile(values, 50))} / p95 ${f1(percentile(values, 95))} / p99 ${f1(percentile(values, 99))} ms (n ${String(values.length)})`;
+
+/**
+ * What runs in every benchmark page before its own scripts: the probe (draws recorded, each
+ * drawn frame's stamp read from the canvas through its viewport attributes) and a key log.
+ */
+function instrumentation(): string {
+  return `
+const decodeStampWith = ${decodeStampWith.toString()};
+window.__benchKeys = [];
+for (const type of ["keydown", "pointerdown"]) {
+  window.addEventListener(type, (e) => {
+    if (type === "keydown" && ["Shift", "Control", "Alt", "Meta"].includes(e.key)) return;
+    window.__benchKeys.push({ key: type === "keydown" ? e.key : "pointer", t: e.timeStamp, repeat: !!e.repeat });
+  }, true);
+}
+window.__tracklabelPlayerPerf = {
+  draws: [],
+  read(canvas) {
+    const d = canvas.dataset;
+    const W = Number(d.videoWidth), H = Number(d.videoHeight), s = Number(d.scale), ox = Number(d.offsetX), oy = Number(d.offsetY);
+    const b = 8 * Math.max(1, Math.floor(Math.min(W, H) / 512));
+    const x0 = Math.max(0, Math.floor(ox)), y0 = Math.max(0, Math.floor(oy));
+    const x1 = Math.min(canvas.width, Math.ceil(ox + 6 * b * s) + 1), y1 = Math.min(canvas.height, Math.ceil(oy + 6 * b * s) + 1);
+    if (!(x1 > x0 && y1 > y0)) return null;
+    const img = canvas.getContext("2d").getImageData(x0, y0, x1 - x0, y1 - y0);
+    return decodeStampWith(W, H, (x, y) => {
+      const cx = Math.floor(ox + x * s) - x0, cy = Math.floor(oy + y * s) - y0;
+      if (cx < 0 || cy < 0 || cx >= img.width || cy >= img.height) return 255;
+      const i = (cy * img.width + cx) * 4;
+      return (img.data[i] + img.data[i + 1] + img.data[i + 2]) / 3;
+    });
+  },
+};`;
+}
+
+/** The baseline: pre-decoded bitmaps of frames [from, to] drawn on a canvas, same keys. */
+function barePage(): string {
+  return `<!doctype html><html><head><meta charset="utf-8"><title>bare</title></head>
+<body style="margin:0;background:#111418"><canvas id="c"></canvas><script>
+(async () => {
+  const p = new URLSearchParams(location.search);
+  const [video, from, to, cw, ch, W, H] = ["video", "from", "to", "cw", "ch", "w", "h"].map((k) => Number(p.get(k)));
+  const c = document.getElementById("c");
+  const dpr = devicePixelRatio;
+  c.style.width = cw + "px";
+  c.style.height = ch + "px";
+  c.width = Math.round(cw * dpr);
+  c.height = Math.round(ch * dpr);
+  const s = Math.min(c.width / W, c.height / H);
+  const ox = (c.width - W * s) / 2, oy = (c.height - H * s) / 2;
+  Object.assign(c.dataset, { videoWidth: W, videoHeight: H, scale: s, offsetX: ox, offsetY: oy });
+  const ctx = c.getContext("2d");
+  const bitmaps = new Map();
+  for (let t = from; t <= to; t++) {
+    const r = await fetch("/api/videos/" + video + "/frames/" + t);
+    bitmaps.set(t, await createImageBitmap(await r.blob()));
+  }
+  const probe = window.__tracklabelPlayerPerf;
+  let cur = from;
+  const draw = (t) => {
+    ctx.fillStyle = "#111418";
+    ctx.fillRect(0, 0, c.width, c.height);
+    ctx.imageSmoothingEnabled = true;
+    ctx.imageSmoothingQuality = "high";
+    ctx.drawImage(bitmaps.get(t), ox, oy, W * s, H * s);
+    c.dataset.frame = String(t);
+    const drawnAt = performance.now();
+    const seen = probe.read(c);
+    requestAnimationFrame(() => {
+      const m = new MessageChannel();
+      m.port1.onmessage = () => { probe.draws.push({ frame: t, drawnAt, paintedAt: performance.now(), seen }); m.port1.close(); };
+      m.port2.postMessage(0);
+    });
+  };
+  addEventListener("keydown", (e) => {
+    const d = { d: 1, a: -1, D: 5, A: -5 }[e.key] || 0;
+    const n = Math.min(to, Math.max(from, cur + d));
+    if (!d || n === cur) return;
+    cur = n;
+    draw(cur);
+  });
+  draw(cur);
+  document.body.dataset.ready = "true";
+})();
+</script></body></html>`;
+}
+
+async function draws(page: Page): Promise<Draw[]> {
+  return page.evaluate(() => (window as unknown as { __tracklabelPlayerPerf: { draws: Draw[] } }).__tracklabelPlayerPerf.draws.slice());
+}
+async function keys(page: Page): Promise<KeyEvent[]> {
+  return page.evaluate(() => (window as unknown as { __benchKeys: KeyEvent[] }).__benchKeys.slice());
+}
+async function waitFrame(page: Page, selector: string, t: number): Promise<void> {
+  await page.waitForFunction(
+    ([sel, want]) => (document.querySelector(sel) as HTMLCanvasElement | null)?.dataset.frame === want,
+    [selector, String(t)] as const,
+    { timeout: 30_000 },
+  );
+}
+
+/** Frames painted whose stamp is not the frame the page says it drew. */
+function wrongStamps(all: Draw[]): number {
+  return all.filter((d) => d.seen !== d.frame).length;
+}
+
+/** Latency of each key: its event → the first paint of the frame it asked for. */
+function latencies(keyLog: KeyEvent[], drawLog: Draw[], expected: number[]): number[] {
+  const out: number[] = [];
+  expect(keyLog.length, "one logged key event per key pressed").toBe(expected.length);
+  keyLog.forEach((k, i) => {
+    const d = drawLog.find((x) => x.frame === expected[i] && x.drawnAt >= k.t);
+    if (d) out.push(d.paintedAt - k.t);
+  });
+  expect(out.length, "every key's frame painted").toBe(expected.length);
+  return out;
+}
+
+const STEPS: [string, number][] = [
+  ...Array.from({ length: 30 }, () => ["d", 1] as [string, number]),
+  ...Array.from({ length: 30 }, () => ["a", -1] as [string, number]),
+  ...Array.from({ length: 12 }, () => ["Shift+D", 5] as [string, number]),
+  ...Array.from({ length: 12 }, () => ["Shift+A", -5] as [string, number]),
+];
+
+/** ±1 then ±5 steps from START, each after a think time (the cache is warm around the cursor). */
+async function stepRun(page: Page, selector: string): Promise<{ one: number[]; five: number[]; wrong: number }> {
+  const keysBefore = (await keys(page)).length;
+  const drawsBefore = (await draws(page)).length;
+  const expected: number[] = [];
+  let t = START;
+  for (const [key, delta] of STEPS) {
+    t += delta;
+    expected.push(t);
+    await page.keyboard.press(key);
+    await waitFrame(page, selector, t);
+    await page.waitForTimeout(THINK_MS);
+  }
+  const log = (await keys(page)).slice(keysBefore);
+  const drawn = (await draws(page)).slice(drawsBefore);
+  const ms = latencies(log, drawn, expected);
+  return { one: ms.slice(0, 60), five: ms.slice(60), wrong: wrongStamps(drawn) };
+}
+
+class HeapSampler {
+  peak = 0;
+  private timer: ReturnType<typeof setInterval> | null = null;
+  constructor(private readonly cdp: CDPSession) {}
+  async start(): Promise<void> {
+    await this.cdp.send("Performance.enable");
+    this.timer = setInterval(() => {
+      void this.sample();
+    }, 1000);
+  }
+  async sample(): Promise<void> {
+    try {
+      const { metrics } = await this.cdp.send("Performance.getMetrics");
+      const used = metrics.find((m) => m.name === "JSHeapUsedSize")?.value ?? 0;
+      this.peak = Math.max(this.peak, used);
+    } catch {
+      // the page is closing
+    }
+  }
+  async stop(): Promise<number> {
+    if (this.timer) clearInterval(this.timer);
+    await this.sample();
+    return this.peak;
+  }
+}
+
+async function openPlayer(context: BrowserContext, track: BenchTrack): Promise<Page> {
+  await context.addInitScript({ content: instrumentation() });
+  const page = await context.newPage();
+  await page.goto("/");
+  await page.getByRole("row").filter({ hasText: track.queueName }).getByRole("button").click();
+  await waitFrame(page, PLAYER, 0);
+  return page;
+}
+
+/** Hold `key` (a keydown repeat every REPEAT_MS) until frame `to` is asked for. */
+async function hold(page: Page, key: string, from: number, to: number): Promise<{ stall: number; p95: number; wrong: number; skipped: number }> {
+  const keysBefore = (await keys(page)).length;
+  const drawsBefore = (await draws(page)).length;
+  const dir = to > from ? 1 : -1;
+  const n = Math.abs(to - from);
+  const t0 = Date.now();
+  for (let i = 0; i < n; i++) {
+    const wait = t0 + i * REPEAT_MS - Date.now();
+    if (wait > 0) await page.waitForTimeout(wait);
+    await page.keyboard.down(key);
+  }
+  await page.keyboard.up(key);
+  await waitFrame(page, PLAYER, to);
+  await page.waitForTimeout(100);
+  const log = (await keys(page)).slice(keysBefore);
+  const drawn = (await draws(page)).slice(drawsBefore);
+  expect(log.length).toBe(n);
+  const ms: number[] = [];
+  log.forEach((k, i) => {
+    const target = from + dir * (i + 1);
+    const d = drawn.find((x) => (dir > 0 ? x.frame >= target : x.frame <= target) && x.drawnAt >= k.t);
+    ms.push(d ? d.paintedAt - k.t : Infinity);
+  });
+  const painted = new Set(drawn.map((d) => d.frame));
+  let skipped = 0;
+  for (let i = 1; i <= n; i++) if (!painted.has(from + dir * i)) skipped++;
+  return { stall: Math.max(...ms), p95: percentile(ms, 95), wrong: wrongStamps(drawn), skipped };
+}
+
+for (const size of [
+  { width: 1280, height: 720 },
+  { width: 1920, height: 1080 },
+]) {
+  const label = `${String(size.width)}×${String(size.height)}`;
+  test(`player ${label}, ${String(FRAMES)} frames: steps vs a bare page, held keys, cold jumps, playback, heap`, async ({ browser, request, baseURL }) => {
+    test.setTimeout(900_000);
+    const track = await createBenchTrack(request, baseURL ?? "", `bench-player-${String(size.height)}`, { numFrames: FRAMES, ...size, fps: FPS });
+    const context = await refinerContext(browser, baseURL ?? "", track.refiner, { width: 1280, height: 800 });
+    const page = await openPlayer(context, track);
+    const heap = new HeapSampler(await context.newCDPSession(page));
+    await heap.start();
+    const canvasBox = await page.locator(PLAYER).boundingBox();
+    if (!canvasBox) throw new Error("no player canvas");
+    const capacity = Number(await page.locator(PLAYER).getAttribute("data-capacity"));
+
+    // 1. Warm steps: go to START (held keys do it), settle, then step.
+    await page.keyboard.press("Home");
+    for (let t = 0; t < START; t += 5) await page.keyboard.press("Shift+D");
+    await waitFrame(page, PLAYER, START);
+    await page.waitForTimeout(1000);
+    const player = await stepRun(page, PLAYER);
+
+    // 2. Cold jumps: timeline clicks to frames far from everything loaded so far.
+    const timeline = page.locator("canvas.timeline-canvas");
+    const tb = await timeline.boundingBox();
+    if (!tb) throw new Error("no timeline");
+    // The steps covered START .. START + 60; the cache holds a window around that.
+    const visited = (f: number) => f >= START - capacity && f <= START + 60 + capacity;
+    const free = Array.from({ length: FRAMES }, (_, f) => f).filter((f) => !visited(f)).length;
+    const jumps = Math.min(20, Math.floor(free / 20));
+    expect(jumps, "the video is long enough for cold jumps").toBeGreaterThanOrEqual(3);
+    const targets: number[] = [];
+    let seed = 12345;
+    while (targets.length < jumps) {
+      seed = (seed * 1103515245 + 12345) % 2 ** 31;
+      const f = Math.floor((seed / 2 ** 31) * FRAMES);
+      if (visited(f) || targets.some((g) => Math.abs(g - f) < 20)) continue;
+      targets.push(f);
+    }
+    const coldMs: number[] = [];
+    let coldWrong = 0;
+    for (const f of targets) {
+      const k0 = (await keys(page)).length;
+      const d0 = (await draws(page)).length;
+      await page.mouse.click(tb.x + ((f + 0.5) / FRAMES) * tb.width, tb.y + tb.height / 2);
+      await waitFrame(page, PLAYER, f);
+      await page.waitForTimeout(400);
+      const k = (await keys(page)).slice(k0).find((e) => e.key === "pointer");
+      const drawn = (await draws(page)).slice(d0);
+      const d = drawn.find((x) => x.frame === f);
+      if (k && d) coldMs.push(d.paintedAt - k.t);
+      coldWrong += wrongStamps(drawn);
+    }
+    expect(coldMs.length).toBe(targets.length);
+
+    // 3. Playback at the video's fps from frame 0, for 300 frames.
+    await page.keyboard.press("Home");
+    await waitFrame(page, PLAYER, 0);
+    await page.waitForTimeout(1500);
+    const p0 = (await draws(page)).length;
+    await page.keyboard.press(" ");
+    const playFrames = Math.min(300, FRAMES - 1);
+    await page.waitForFunction(
+      ([sel, n]) => Number((document.querySelector(sel) as HTMLCanvasElement | null)?.dataset.playShown ?? 0) >= n,
+      [PLAYER, playFrames] as const,
+      { timeout: 60_000 },
+    );
+    await page.keyboard.press(" ");
+    const shown = Number(await page.locator(PLAYER).getAttribute("data-play-shown"));
+    const late = Number(await page.locator(PLAYER).getAttribute("data-play-late"));
+    const played = (await draws(page)).slice(p0).filter((d) => d.frame > 0);
+    const playWrong = wrongStamps(played);
+    const inOrder = played.every((d, i) => i === 0 || d.frame === (played[i - 1]?.frame ?? -1) + 1);
+
+    // 4. Hold D from frame 0 to the end, then A back to 0.
+    await page.keyboard.press("Home");
+    await waitFrame(page, PLAYER, 0);
+    await page.waitForTimeout(1500);
+    const forward = await hold(page, "d", 0, FRAMES - 1);
+    await page.waitForTimeout(1000);
+    const backward = await hold(page, "a", FRAMES - 1, 0);
+    const maxCached = Number(await page.locator(PLAYER).getAttribute("data-cached"));
+    const heapPeak = await heap.stop();
+    await page.close();
+
+    // The bare page, same canvas size, same keys, frames START .. START + 60 pre-decoded.
+    const bare = await context.newPage();
+    await bare.route("**/__bench/bare*", (route) => route.fulfill({ contentType: "text/html", body: barePage() }));
+    const q = new URLSearchParams({
+      video: String(track.videoId),
+      from: String(START),
+      to: String(START + 60),
+      cw: String(Math.round(canvasBox.width)),
+      ch: String(Math.round(canvasBox.height)),
+      w: String(size.width),
+      h: String(size.height),
+    });
+    await bare.goto(`/__bench/bare?${q.toString()}`);
+    await expect(bare.locator("body")).toHaveAttribute("data-ready", "true", { timeout: 120_000 });
+    await bare.waitForTimeout(500);
+    const base = await stepRun(bare, "#c");
+    await context.close();
+
+    const ratio = percentile(player.one, 95) / percentile(base.one, 95);
+    const ratio5 = percentile(player.five, 95) / percentile(base.five, 95);
+    const stall = Math.max(forward.stall, backward.stall);
+    const coldP95 = percentile(coldMs, 95);
+    const latePct = (100 * late) / Math.max(1, shown);
+    const wrong = player.wrong + base.wrong + coldWrong + playWrong + forward.wrong + backward.wrong;
+    const pass = (ok: boolean) => (ok ? "PASS" : "FAIL");
+    console.log(`BENCH player ${label} (${String(FRAMES)} frames, JPEG q90, Chromium ${browser.version()} headless, canvas ${String(Math.round(canvasBox.width))}×${String(Math.round(canvasBox.height))} CSS px)`);
+    console.log(`  ±1 step  player ${pct(player.one)} | bare ${pct(base.one)} | p95 ratio ${ratio.toFixed(2)} (target ≤ ${String(TARGETS.stepRatio)}): ${pass(ratio <= TARGETS.stepRatio)}`);
+    console.log(`  ±5 step  player ${pct(player.five)} | bare ${pct(base.five)} | p95 ratio ${ratio5.toFixed(2)} (target ≤ ${String(TARGETS.stepRatio)}): ${pass(ratio5 <= TARGETS.stepRatio)}`);
+    console.log(
+      `  hold D 0→${String(FRAMES - 1)} then A back (a repeat every ${String(REPEAT_MS)} ms): longest key→painted ${f1(stall)} ms (target ≤ ${String(TARGETS.stallMs)}): ${pass(stall <= TARGETS.stallMs)}; ` +
+        `p95 ${f1(forward.p95)} / ${f1(backward.p95)} ms; frames skipped ${String(forward.skipped)} / ${String(backward.skipped)}`,
+    );
+    console.log(`  cold jump (timeline click → painted) ${pct(coldMs)} (target p95 ≤ ${String(TARGETS.coldP95Ms)}): ${pass(coldP95 <= TARGETS.coldP95Ms)}`);
+    console.log(`  playback at ${String(FPS)} fps: ${String(shown)} frames shown, ${String(late)} late = ${latePct.toFixed(2)} % (target < ${String(TARGETS.latePct)} %): ${pass(latePct < TARGETS.latePct)}; in order: ${String(inOrder)}`);
+    console.log(`  peak JS heap ${(heapPeak / 2 ** 20).toFixed(1)} MiB; decoded frames held ${String(maxCached)} (capacity ${String(capacity)}); painted frames with a wrong stamp: ${String(wrong)}`);
+    expect(wrong, "every painted frame shows its own stamp").toBe(0);
+    expect(inOrder, "playback never skips a frame").toBe(true);
+    expect(maxCached).toBeLessThanOrEqual(capacity);
+    expect.soft(ratio, "±1 p95 ratio").toBeLessThanOrEqual(TARGETS.stepRatio);
+    expect.soft(ratio5, "±5 p95 ratio").toBeLessThanOrEqual(TARGETS.stepRatio);
+    expect.soft(stall, "longest stall").toBeLessThanOrEqual(TARGETS.stallMs);
+    expect.soft(coldP95, "cold jump p95").toBeLessThanOrEqual(TARGETS.coldP95Ms);
+    expect.soft(latePct, "late frames %").toBeLessThan(TARGETS.latePct);
+  });
+}
+
+/** Resident memory of a browser's renderer processes (KiB), from ps: the processes under `pid`. */
+function rendererRssKiB(pid: number): number {
+  const rows = execFileSync("ps", ["-eo", "pid=,ppid=,rss=,args="], { encoding: "utf8" })
+    .split("\n")
+    .map((l) => l.trim().match(/^(\d+)\s+(\d+)\s+(\d+)\s+(.*)$/))
+    .filter((m): m is RegExpMatchArray => m !== null)
+    .map((m) => ({ pid: Number(m[1]), ppid: Number(m[2]), rss: Number(m[3]), args: m[4] ?? "" }));
+  const family = new Set([pid]);
+  for (let changed = true; changed; ) {
+    changed = false;
+    for (const r of rows) {
+      if (!family.has(r.pid) && family.has(r.ppid)) {
+        family.add(r.pid);
+        changed = true;
+      }
+    }
+  }
+  return rows.filter((r) => family.has(r.pid) && r.args.includes("--type=renderer")).reduce((a, r) => a + r.rss, 0);
+}
+
+test(`memory: a ${String(MEMORY_FRAMES)}-frame 1080p video held end to end stays within the cache's bound`, async ({ request, baseURL }) => {
+  test.setTimeout(900_000);
+  const track = await createBenchTrack(request, baseURL ?? "", "bench-player-memory", { numFrames: MEMORY_FRAMES, width: 1920, height: 1080, fps: FPS });
+  // A browser of its own, so its renderer processes can be measured.
+  const server = await playwrightChromium.launchServer({ ...chromium.launchOptions, headless: true });
+  const pid = server.process().pid ?? -1;
+  const browser = await playwrightChromium.connect(server.wsEndpoint());
+  try {
+    const context = await refinerContext(browser, baseURL ?? "", track.refiner, { width: 1280, height: 800 });
+    const page = await openPlayer(context, track);
+    const heap = new HeapSampler(await context.newCDPSession(page));
+    await heap.start();
+    const capacity = Number(await page.locator(PLAYER).getAttribute("data-capacity"));
+    await page.waitForTimeout(1500);
+    const rssStart = rendererRssKiB(pid);
+    let rssPeak = rssStart;
+    let cachedPeak = 0;
+    const sampler = setInterval(() => {
+      rssPeak = Math.max(rssPeak, rendererRssKiB(pid));
+    }, 500);
+    const cachedTimer = setInterval(() => {
+      void page
+        .locator(PLAYER)
+        .getAttribute("data-cached")
+        .then((v) => {
+          cachedPeak = Math.max(cachedPeak, Number(v ?? 0));
+        })
+        .catch(() => undefined);
+    }, 700);
+    const forward = await hold(page, "d", 0, MEMORY_FRAMES - 1);
+    const backward = await hold(page, "a", MEMORY_FRAMES - 1, 0);
+    clearInterval(sampler);
+    clearInterval(cachedTimer);
+    const heapPeak = await heap.stop();
+    const frameBytes = 1920 * 1080 * 4;
+    const boundMiB = (capacity * frameBytes) / 2 ** 20;
+    console.log(
+      `BENCH player memory ${String(MEMORY_FRAMES)} frames 1920×1080: cache capacity ${String(capacity)} frames = ${boundMiB.toFixed(0)} MiB of decoded pixels (budget 256 MiB); ` +
+        `frames held at most ${String(cachedPeak)}; renderer RSS ${(rssStart / 1024).toFixed(0)} MiB after the first frame, peak ${(rssPeak / 1024).toFixed(0)} MiB ` +
+        `over ${String(2 * (MEMORY_FRAMES - 1))} steps; peak JS heap ${(heapPeak / 2 ** 20).toFixed(1)} MiB; longest key→painted ${f1(Math.max(forward.stall, backward.stall))} ms; ` +
+        `wrong stamps ${String(forward.wrong + backward.wrong)}`,
+    );
+    expect(forward.wrong + backward.wrong).toBe(0);
+    expect(cachedPeak).toBeLessThanOrEqual(capacity);
+    // Bounded: all 1,000 decoded frames would be 7.9 GiB; the renderer stays within the bound
+    // plus what a page costs anyway.
+    expect(rssPeak / 1024).toBeLessThan(boundMiB + 700);
+    await context.close();
+  } finally {
+    await browser.close();
+    await server.close();
+  }
+});
