@@ -16,8 +16,9 @@ export const STORAGE_STATE = path.join(here, ".auth", `admin-${port}.json`);
 
 export default defineConfig({
   testDir: "./tests",
-  timeout: 30_000,
-  expect: { timeout: 5_000 },
+  timeout: Number(process.env.E2E_TEST_TIMEOUT ?? 30_000),
+  // Both can be raised for a run on a machine that is busy with other work (never in CI).
+  expect: { timeout: Number(process.env.E2E_EXPECT_TIMEOUT ?? 5_000) },
   fullyParallel: true,
   forbidOnly: !!process.env.CI,
   retries: 0,

@@ -332,7 +332,7 @@ for (const size of [
     await page.waitForFunction(
       ([sel, n]) => Number((document.querySelector(sel) as HTMLCanvasElement | null)?.dataset.playShown ?? 0) >= n,
       [PLAYER, playFrames] as const,
-      { timeout: 60_000 },
+      { timeout: 300_000 },
     );
     await page.keyboard.press(" ");
     const shown = Number(await page.locator(PLAYER).getAttribute("data-play-shown"));

@@ -16,7 +16,8 @@ import { ZoomView } from "./ZoomView";
  *
  * Memory: decoded frames are ImageBitmaps of W×H×4 bytes. The cache holds at most
  * `capacity` of them (the window around the cursor, the frame on screen and a few spares):
- * with the default budget of 256 MiB that is 30 frames at 1080p, whatever the video's length.
+ * with the default budget of 256 MiB that is 32 frames (253 MiB) at 1080p and 72 at 720p,
+ * whatever the video's length (a unit test checks the bound).
  *
  * The canvas tells tests and tools what it shows: `data-frame` (drawn), `data-wanted`,
  * `data-playing`, `data-point-x/-y/-visible` (the selected track at the drawn frame),
@@ -66,8 +67,8 @@ const LOUPE_MIN_PIXEL_CSS = 12;
 
 export function framesForBudget(video: Size, budgetBytes: number): number {
   const per = Math.max(1, video.width * video.height * 4);
-  // The window, plus the frame on screen and the spares.
-  return Math.max(4, Math.floor(budgetBytes / per) - SPARE_FRAMES - 1);
+  // The window, plus the cursor's frame, the frame on screen and the spares (FrameCache.capacity).
+  return Math.max(4, Math.floor(budgetBytes / per) - SPARE_FRAMES - 2);
 }
 
 export class PlayerView {

@@ -1,4 +1,4 @@
-import { useCallback, useEffect, useMemo, useRef, useState } from "react";
+import { startTransition, useCallback, useEffect, useMemo, useRef, useState } from "react";
 import { useNavigate } from "react-router";
 import { mediaUrls } from "../../api/endpoints";
 import { errorMessage } from "../../api/errors";
@@ -77,8 +77,12 @@ export function RefineWorkbench({
       const next = Math.min(T - 1, Math.max(0, t));
       if (c?.isPlaying) c.pause();
       frameRef.current = next;
+      // The frame is painted here, in the key's own task; the page around it (counter,
+      // timeline cursor) follows as a transition, after the browser has shown the frame.
       c?.show(next, motion ? { ...motion, playing: false } : undefined);
-      setFrame(next);
+      startTransition(() => {
+        setFrame(next);
+      });
     },
     [T],
   );
@@ -207,11 +211,12 @@ export function RefineWorkbench({
   const onDrawn = useCallback(
     (t: number) => {
       session.markViewed(t);
-      setShown(t);
-      if (controls.current?.isPlaying) {
-        frameRef.current = t;
-        setFrame(t);
-      }
+      const playing = controls.current?.isPlaying ?? false;
+      if (playing) frameRef.current = t;
+      startTransition(() => {
+        setShown(t);
+        if (playing) setFrame(t);
+      });
     },
     [session],
   );

@@ -1,0 +1,23 @@
+import { describe, expect, it } from "vitest";
+import { FrameCache } from "./FrameCache";
+import { DEFAULT_BUDGET_BYTES, framesForBudget } from "./PlayerView";
+
+describe("the player's bound on decoded frames", () => {
+  it.each([
+    [1280, 720, 72],
+    [1920, 1080, 32],
+    [3840, 2160, 8],
+  ])("%i×%i: the cache holds at most %i frames, within the 256 MiB budget", (width, height, frames) => {
+    const window = framesForBudget({ width, height }, DEFAULT_BUDGET_BYTES);
+    const cache = new FrameCache<ImageBitmap>({
+      numFrames: 1000,
+      load: () => Promise.reject(new Error("not loaded in this test")),
+      window,
+      spare: 2,
+      maxConcurrent: 4,
+    });
+    expect(cache.capacity).toBe(frames);
+    expect(cache.capacity * width * height * 4).toBeLessThanOrEqual(DEFAULT_BUDGET_BYTES);
+    cache.dispose();
+  });
+});
