@@ -1,7 +1,7 @@
 import path from "node:path";
 import { expect, test, type Page } from "@playwright/test";
 import { FRAMES, PLANNED, createLabelledDataset, zipNames, zipNpyShape, zipText, type LabelledDataset } from "../helpers/labelled";
-import { shot } from "../helpers/shots";
+import { shot, uxShot } from "../helpers/shots";
 
 // One labelled dataset for the file: every test below reads it, none changes it.
 let fixture: LabelledDataset;
@@ -92,15 +92,26 @@ test("CSV export: one row per track and frame, plus the header", async ({ page }
   expect(background.filter((r) => r.split(",")[7] === "0").map((r) => Number(r.split(",")[4]))).toEqual([10, 11, 12, 13]);
 });
 
-test("a policy no track matches exports nothing but says so", async ({ page }) => {
+test("an export with no track to export is refused before anything is written, and says why", async ({ page }) => {
+  // Issue 10 item 6: a TAP-Vid export of 0 tracks wrote 1,006 MB and reported a green "Saved".
   const panel = await openExport(page);
-  await panel.getByLabel("Format").selectOption("csv");
+  await panel.getByLabel("Format").selectOption("tapvid");
   await panel.getByLabel("Revision per track").selectOption("phase2");
   await expect(panel.getByText("tracks without one are skipped")).toBeVisible();
-  await download(page, panel, "phase2.zip");
-  const result = panel.getByRole("status").filter({ hasText: "Saved" });
-  await expect(result).toContainText(`0 tracks, ${fixture.tracks} skipped`);
-  await expect(result).toContainText("No track has a revision for this policy");
+  let downloads = 0;
+  page.on("download", () => downloads++);
+  const [res] = await Promise.all([
+    page.waitForResponse((r) => r.url().includes("/export?")),
+    panel.getByRole("button", { name: "Download" }).click(),
+  ]);
+  expect(res.status()).toBe(409);
+  const alert = panel.getByRole("alert");
+  await expect(alert).toContainText(`Nothing exported: dataset '${fixture.dataset.name}' has nothing to export`);
+  await expect(alert).toContainText(`none of its ${String(fixture.tracks)} track(s) has a phase-2 revision`);
+  await expect(alert).toContainText("Nothing was written");
+  await expect(panel.getByText("Saved")).toHaveCount(0);
+  expect(downloads).toBe(0);
+  await uxShot(panel, "export-nothing-to-export.png");
 });
 
 test("a server error is shown with the server's detail, and nothing is downloaded", async ({ page }) => {

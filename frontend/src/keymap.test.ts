@@ -77,7 +77,7 @@ describe("actionFor (video navigation map)", () => {
 
   // The namespaces each page binds together: within a page no key may mean two things.
   const PAGES = [
-    ["video", "queries", "app"], // the admin's video page
+    ["video", "queries", "zoom", "app"], // the admin's video page
     ["phase1", "app"], // the crowd worker's labelling page
     ["video", "refine", "app"], // the refiner's player and the review page
   ];

@@ -24,6 +24,11 @@ export const keymap = {
   "queries:add": { keys: ["q"], description: "Add a query: click on the frame (Q again or Esc cancels)" },
   "queries:delete": { keys: ["Delete", "Backspace"], description: "Delete the selected query" },
   "queries:masks": { keys: ["m"], description: "Show / hide the mask overlay" },
+  "queries:tracks": { keys: ["t"], description: "Show / hide the tracks" },
+  "zoom:in": { keys: ["+", "="], description: "Zoom in (or scroll on the frame; drag to move it)" },
+  "zoom:out": { keys: ["-"], description: "Zoom out" },
+  "zoom:reset": { keys: ["0"], description: "Show the whole frame" },
+  "zoom:loupe": { keys: ["l"], description: "Magnifier while placing a query on / off" },
   "phase1:next": { keys: ["Enter", "ArrowRight"], description: "Next frame (after you answered this one)" },
   "phase1:prev": { keys: ["ArrowLeft"], description: "Back to the previous frame (to check or change it)" },
   "phase1:hidden": { keys: ["h"], description: "The point is hidden in this frame (then next frame)" },
@@ -67,6 +72,7 @@ export const NAMESPACE_TITLES: Record<string, string> = {
   phase1: "Labelling",
   refine: "Refining the track",
   queries: "Query points (admin)",
+  zoom: "Zoom",
   app: "General",
 };
 

@@ -1,5 +1,6 @@
 import { createBrowserRouter } from "react-router";
 import { AppLayout } from "./components/AppLayout";
+import { PageLoading } from "./components/Spinner";
 import { LoginPage } from "./pages/LoginPage";
 import { NotFoundPage } from "./pages/NotFoundPage";
 import { WorkerEntryPage } from "./pages/WorkerEntryPage";
@@ -31,9 +32,10 @@ export const routes = [
   { path: "/c/:token", element: <CampaignEntryPage /> },
   { path: "/work/:campaignId", element: <WorkPage /> },
   // Refiners: the player has its own full-window layout (and works offline once opened).
-  { path: "/refine/a/:leaseId", lazy: player },
+  { path: "/refine/a/:leaseId", lazy: player, HydrateFallback: PageLoading },
   {
     element: <AppLayout />,
+    HydrateFallback: PageLoading,
     children: [
       { index: true, lazy: home },
       { path: "videos/:videoId", lazy: video },

@@ -156,3 +156,43 @@ def test_stream_zip_handles_unsized_entries() -> None:
     with zipfile.ZipFile(io.BytesIO(data)) as z:
         assert z.read("root/a.txt") == b"hello" and z.read("root/b.csv") == b"x,y\n1,2\n"
         assert z.getinfo("root/c.jpg").compress_type == zipfile.ZIP_STORED
+
+
+@pytest.mark.parametrize("fmt", ["itto", "csv", "tapvid"])
+def test_an_export_of_no_track_is_refused_before_anything_is_written(
+    admin_client: TestClient, built: BuiltDataset, fmt: str
+) -> None:
+    """Issue 10 item 6: a TAP-Vid export of 0 tracks wrote 1,006 MB and said "Saved". With no
+    track to export (here: no track has a phase-3 revision) the answer is a 409 naming why,
+    with no archive bytes."""
+    r = admin_client.get(f"/api/datasets/{built.dataset_id}/export?format={fmt}&revision=phase3")
+    assert r.status_code == 409, r.text[:200]
+    assert r.headers["content-type"].startswith("application/json")
+    body = r.json()
+    assert body["error"] == "conflict"
+    assert "nothing to export" in body["detail"] and "phase-3 revision" in body["detail"]
+    assert "Nothing was written" in body["detail"]
+    assert "content-disposition" not in r.headers
+
+
+def test_an_export_of_a_dataset_without_tracks_is_refused(
+    admin_client: TestClient, db: Database, store: MediaStore, tmp_path: Path
+) -> None:
+    from tracklabel.errors import Conflict
+    from tracklabel.export import service
+    from tracklabel.export.policy import RevisionPolicy
+
+    r = admin_client.post("/api/datasets", json={"name": "empty-one"})
+    assert r.status_code == 201, r.text
+    dataset_id = r.json()["id"]
+    r = admin_client.get(f"/api/datasets/{dataset_id}/export?format=tapvid")
+    assert r.status_code == 409 and "it has no tracks" in r.json()["detail"]
+    # The command line refuses too, and leaves no file behind.
+    out_dir = tmp_path / "exports"
+    out_dir.mkdir()
+    out = out_dir / "out.pkl"
+    with db.session() as s:
+        plan = service.plan_export(s, service.find_dataset(s, "empty-one"), RevisionPolicy.newest)
+    with pytest.raises(Conflict, match="nothing to export"):
+        service.export_to_path(db.session, store, plan, service.ExportFormat.tapvid, out)
+    assert list(out_dir.iterdir()) == []

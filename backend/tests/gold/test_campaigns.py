@@ -256,8 +256,9 @@ def test_gold_consensus_stays_on_the_copy_and_out_of_exports(
         assert copy is not None and copy.campaign_id == c["id"]
         gold_dataset = s.get(Video, gold_setup.gold_video).dataset_id  # type: ignore[union-attr]
     r = admin_client.get(f"/api/datasets/{gold_dataset}/export?format=csv")
-    # Gold videos are never exported: not the originals, not the copies with their consensus.
-    assert r.status_code == 200 and r.headers["x-tracklabel-tracks"] == "0"
+    # Gold videos are never exported: not the originals, not the copies with their consensus
+    # (with no track left to export, the export is refused rather than written empty).
+    assert r.status_code == 409 and "nothing to export" in r.json()["detail"], r.text
 
 
 @pytest.mark.parametrize("share", [0.0])

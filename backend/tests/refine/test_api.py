@@ -529,3 +529,16 @@ def test_one_refiner_per_track_under_concurrency(
     with db.session() as s:
         assert s.scalar(select(func.count()).select_from(Lease)) == 3
         assert s.scalar(select(func.count()).select_from(Task).where(Task.queue_id == q["id"])) == 3
+
+
+def test_video_review_carries_the_phase1_spread_of_each_track(
+    admin_client: TestClient, refinable: Refinable
+) -> None:
+    """The admin's video page draws the spread of the workers' clicks around each consensus
+    point: the review listing carries it per track and frame, with the number of answers."""
+    review = admin_client.get(f"/api/videos/{refinable.video_id}/review").json()
+    rows = {t["track_id"]: t for t in review["tracks"]}
+    for track_id in refinable.track_ids:
+        row = rows[track_id]
+        assert row["phase1_spread"] == [float(t) for t in range(T)]
+        assert len(row["phase1_answers"]) == T and row["phase1_answers"][2] == 1

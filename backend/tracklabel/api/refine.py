@@ -239,6 +239,9 @@ class ReviewTrackOut(BaseModel):
     task_phase: int | None
     task_status: str | None
     refiner: str | None
+    # The phase-1 consensus: clicks' spread (px) and answers per frame; null without one.
+    phase1_spread: list[float | None] | None = None
+    phase1_answers: list[int] | None = None
 
 
 class VideoReviewOut(BaseModel):
@@ -514,6 +517,8 @@ def video_review(video_id: Id, _admin: AdminUser, session: SessionDep) -> VideoR
                 task_phase=(3 if t.task.kind == "phase3" else 2) if t.task else None,
                 task_status=t.task.status if t.task else None,
                 refiner=t.refiner,
+                phase1_spread=t.phase1_spread,
+                phase1_answers=t.phase1_answers,
             )
         )
     return VideoReviewOut(video=_video(video), challenging=video.challenging, tracks=tracks)

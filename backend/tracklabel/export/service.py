@@ -62,6 +62,32 @@ def plan_export(
     return plan
 
 
+POLICY_WORDS = {
+    RevisionPolicy.accepted: "an accepted revision (or, without one, its newest)",
+    RevisionPolicy.newest: "a revision",
+    RevisionPolicy.phase1: "a phase-1 revision",
+    RevisionPolicy.phase2: "a phase-2 revision",
+    RevisionPolicy.phase3: "a phase-3 revision",
+}
+
+
+def require_tracks(plan: ExportPlan) -> None:
+    """An export of no track at all is refused before anything is written: it would copy every
+    frame of every video (a TAP-Vid pickle of 0 tracks was a gigabyte) for nothing."""
+    if plan.num_tracks > 0:
+        return
+    left = len(plan.skipped)
+    why = (
+        f"none of its {left} track(s) has {POLICY_WORDS.get(plan.policy, 'a revision')}"
+        if left
+        else "it has no tracks (no query points with a track yet)"
+    )
+    raise Conflict(
+        f"dataset {plan.dataset_name!r} has nothing to export: {why}. Nothing was written; "
+        "label or import tracks first, or choose another revision policy."
+    )
+
+
 def check_media(store: MediaStore, plan: ExportPlan) -> None:
     """Every frame (and mask) an export copies is on disk: better a clear error before the first
     byte than an archive that breaks off half-way."""
@@ -96,6 +122,7 @@ def export_to_path(
 ) -> Path:
     """Write the export to ``out``: the ITTO root folder (absent or empty), or the .pkl / .csv
     file (inside ``out`` under a default name when ``out`` is a directory). Returns the path."""
+    require_tracks(plan)
     check_media(store, plan)
     arrays = iter_arrays(sessions, plan)
     target = out
@@ -142,6 +169,7 @@ def download(
 
     The plan is made in ``session``; the points are read while streaming, in ``sessions()``."""
     plan = plan_export(session, media_service.get_dataset(session, dataset_id), policy, unconfirmed)
+    require_tracks(plan)
     check_media(store, plan)
     arrays = iter_arrays(sessions, plan)
     name = plan.dataset_name

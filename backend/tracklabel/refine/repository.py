@@ -203,6 +203,17 @@ def revisions_after(session: Session, track_id: int, after_id: int) -> list[Trac
     )
 
 
+def _consensus_of(meta: dict[str, object]) -> tuple[list[float | None] | None, list[int] | None]:
+    spread = meta.get("spread_px")
+    vis, hid = meta.get("n_visible"), meta.get("n_hidden")
+    answers = (
+        [int(a) + int(b) for a, b in zip(vis, hid, strict=False)]
+        if isinstance(vis, list) and isinstance(hid, list)
+        else None
+    )
+    return (list(spread) if isinstance(spread, list) else None), answers
+
+
 def phase1_consensus(
     session: Session, track_id: int
 ) -> tuple[list[float | None] | None, list[int] | None]:
@@ -217,14 +228,24 @@ def phase1_consensus(
         )
         or {}
     )
-    spread = meta.get("spread_px")
-    vis, hid = meta.get("n_visible"), meta.get("n_hidden")
-    answers = (
-        [int(a) + int(b) for a, b in zip(vis, hid, strict=False)]
-        if isinstance(vis, list) and isinstance(hid, list)
-        else None
+    return _consensus_of(meta)
+
+
+def phase1_consensus_of_tracks(
+    session: Session, track_ids: Collection[int]
+) -> dict[int, tuple[list[float | None] | None, list[int] | None]]:
+    """phase1_consensus for many tracks in one query (tracks without one are left out)."""
+    if not track_ids:
+        return {}
+    rows = session.execute(
+        select(TrackRevision.track_id, TrackRevision.meta)
+        .where(TrackRevision.track_id.in_(list(track_ids)), TrackRevision.phase == 1)
+        .order_by(TrackRevision.id)
     )
-    return (list(spread) if isinstance(spread, list) else None), answers
+    newest: dict[int, dict[str, object]] = {}
+    for track_id, meta in rows:
+        newest[track_id] = meta or {}
+    return {t: _consensus_of(m) for t, m in newest.items()}
 
 
 def get_view(session: Session, lease_id: int) -> RefineView | None:

@@ -39,6 +39,10 @@ class ReviewTrack:
     task: Task | None  # its newest refinement task
     refiner: str | None
     head_author: str | None
+    # From the newest phase-1 consensus: the spread of the workers' clicks (px) and the number
+    # of answers, per frame (None without a consensus).
+    phase1_spread: list[float | None] | None = None
+    phase1_answers: list[int] | None = None
 
 
 def video_review(session: Session, video: Video) -> list[ReviewTrack]:
@@ -52,6 +56,7 @@ def video_review(session: Session, video: Video) -> list[ReviewTrack]:
     holder: dict[int, str | None] = {}
     for lease, user in leases:
         holder[lease.task_id] = _name(user)
+    consensus = repository.phase1_consensus_of_tracks(session, [t.id for t, _q, _r in rows])
     authors = repository.user_names(
         session, {h.author_id for _t, _q, h in rows if h and h.author_id}
     )
@@ -60,9 +65,18 @@ def video_review(session: Session, video: Video) -> list[ReviewTrack]:
         task = newest.get(track.id)
         points = decode_points(head.points, head.num_frames) if head is not None else None
         author = authors.get(head.author_id) if head is not None and head.author_id else None
+        spread, answers = consensus.get(track.id, (None, None))
         out.append(
             ReviewTrack(
-                track, query, head, points, task, holder.get(task.id) if task else None, author
+                track,
+                query,
+                head,
+                points,
+                task,
+                holder.get(task.id) if task else None,
+                author,
+                spread,
+                answers,
             )
         )
     return out

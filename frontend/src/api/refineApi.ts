@@ -183,6 +183,9 @@ export interface ReviewTrack {
   task_phase: number | null;
   task_status: string | null;
   refiner: string | null;
+  /** Phase-1 consensus: spread of the clicks (px) and number of answers per frame. */
+  phase1_spread?: (number | null)[] | null;
+  phase1_answers?: number[] | null;
 }
 
 export interface VideoReview {

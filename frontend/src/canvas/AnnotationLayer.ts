@@ -12,6 +12,7 @@ import {
   type Marker,
 } from "./annotations";
 import { FrameCache, isAbortError, type FrameLoader } from "./FrameCache";
+import { drawTrack, type DrawnTrack } from "./trackDraw";
 import {
   boxFromCorners,
   clientToCanvas,
@@ -27,15 +28,17 @@ import {
 export { maskOverlayLoader, type BoxKind, type SamplingBox };
 
 /**
- * The transparent canvas stacked over the frame canvas: the mask overlay, the query markers,
- * the sampling boxes, and the pointer interaction on them (select, drag, add, draw a box).
+ * The transparent canvas stacked over the frame canvas: the mask overlay, the tracks (drawn by
+ * trackDraw, as in the refiner's player), the query markers, the sampling boxes, and the pointer
+ * interaction on them (select, drag, add, draw a box).
  * It shares the frame view's viewport (set by FrameStage), so a marker sits exactly where the
  * frame pixel it names is drawn. Nothing is drawn into the frame canvas itself: that canvas
  * keeps showing only the frame (the stamp test and the benchmarks read it).
  *
  * For tests and tools the canvas exposes `data-frame` (frame whose queries are drawn),
  * `data-mask-frame` (frame whose mask is drawn, empty when none), `data-markers` (markers
- * drawn at full strength), `data-selected`, `data-mode` and `data-boxes` (boxes of the frame).
+ * drawn at full strength), `data-selected`, `data-mode`, `data-boxes` (boxes of the frame) and
+ * `data-tracks` (tracks drawn at this frame).
  * Labelled queries are locked: they are selected by a click but never dragged.
  */
 
@@ -62,6 +65,9 @@ export interface AnnotationEvents {
 
 type Listeners = { [K in keyof AnnotationEvents]: Set<AnnotationEvents[K]> };
 
+/** Drawn last, over everything else (the loupe), in canvas px. */
+export type LayerDecorate = (ctx: CanvasRenderingContext2D, vp: Viewport, dpr: number) => void;
+
 type Interaction =
   | { type: "press"; id: number; pointerId: number; client: Point; start: DragStart; dragging: boolean; at: Point; locked: boolean }
   | { type: "add"; pointerId: number; client: Point }
@@ -85,6 +91,9 @@ export class AnnotationLayer {
   private boxKind: BoxKind = "foreground";
   private mode: AnnotationMode = "view";
   private interaction: Interaction | null = null;
+  private tracks: readonly DrawnTrack[] = [];
+  private tracksShown = true;
+  decorate: LayerDecorate | null = null;
   private masks: FrameCache | null = null;
   /** Mask frames that failed to load from the current source: not asked for again. */
   private readonly maskFailed = new Set<number>();
@@ -153,6 +162,28 @@ export class AnnotationLayer {
     this.paint();
   }
 
+  /** Tracks drawn under the queries (their arrays are read at every paint). */
+  setTracks(tracks: readonly DrawnTrack[], shown = true): void {
+    this.tracks = tracks;
+    this.tracksShown = shown;
+    this.paint();
+  }
+
+  redraw(): void {
+    this.paint();
+  }
+
+  /**
+   * What the pointer is doing now: moving a marker, drawing or moving a box, or a press that
+   * may still become a click that adds a query (a drag pans instead); null when idle.
+   */
+  get activity(): "drag" | "box" | "press" | "add" | null {
+    const i = this.interaction;
+    if (!i) return null;
+    if (i.type === "press") return i.dragging ? "drag" : "press";
+    return i.type === "add" ? "add" : "box";
+  }
+
   /** The sampling boxes of every frame (boxes belong to the frame they were drawn on). */
   setBoxes(boxes: ReadonlyMap<number, readonly SamplingBox[]>, drawKind: BoxKind): void {
     this.boxesByFrame = boxes;
@@ -197,6 +228,7 @@ export class AnnotationLayer {
     for (const off of this.offs) off();
     this.masks?.dispose();
     this.masks = null;
+    this.decorate = null;
     for (const set of Object.values(this.listeners) as Set<unknown>[]) set.clear();
   }
 
@@ -386,6 +418,15 @@ export class AnnotationLayer {
     else if (i?.type === "box-move") boxes = boxes.map((b, k) => (k === i.index ? i.at : b));
     drawBoxes(ctx, boxes, this.vp, r);
     d.boxes = String(this.boxes.length);
+    let tracks = 0;
+    if (this.tracksShown && this.frame !== null) {
+      for (const track of this.tracks) {
+        if (this.frame >= track.xs.length) continue;
+        drawTrack(ctx, track, this.vp, { frame: this.frame, trail: 6, selected: false, dpr: r });
+        tracks += 1;
+      }
+    }
+    d.tracks = String(tracks);
     const { current, others } = splitByFrame(this.markers, this.frame);
     let shown = 0;
     if (this.layers.queries) {
@@ -402,6 +443,7 @@ export class AnnotationLayer {
     }
     d.markers = String(shown);
     d.selected = this.selected !== null && current.some((m) => m.id === this.selected) ? String(this.selected) : "";
+    this.decorate?.(ctx, this.vp, r);
   }
 
   /** Draws the mask of the frame on screen if it is decoded; starts loading it if not. */

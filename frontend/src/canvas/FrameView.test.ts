@@ -19,6 +19,8 @@ function fakeCanvas(cssWidth: number, cssHeight: number) {
     dataset: {} as Record<string, string>,
     getContext: () => ctx,
     getBoundingClientRect: () => ({ left: 0, top: 0, width: cssWidth, height: cssHeight }),
+    addEventListener: vi.fn(),
+    removeEventListener: vi.fn(),
   };
   return { canvas: canvas as unknown as HTMLCanvasElement, ctx, draws };
 }

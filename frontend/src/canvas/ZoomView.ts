@@ -4,6 +4,7 @@ import {
   backingStoreSize,
   clientToCanvas,
   clientToVideo,
+  cssTransform,
   fitState,
   frameRect,
   normaliseZoom,
@@ -26,7 +27,8 @@ export type Decorate = (ctx: CanvasRenderingContext2D, vp: Viewport, dpr: number
  * One frame bitmap in a <canvas> with wheel-style zoom and pan, devicePixelRatio-aware. Like
  * FrameView it exposes what it shows for tests and tools: `data-frame` (index drawn; absent while
  * the frame is loading), `data-scale`, `data-offset-x`, `data-offset-y` (canvas = video × scale +
- * offset, backing-store px), `data-zoom` and `data-video-width/height`. All coordinate maths goes
+ * offset, backing-store px), the same in CSS px of the canvas box (`data-css-scale-x/y`,
+ * `data-css-offset-x/y`), `data-zoom` and `data-video-width/height`. All coordinate maths goes
  * through geometry.ts, so a click maps to the same video point at any zoom.
  */
 export class ZoomView {
@@ -42,6 +44,7 @@ export class ZoomView {
   private readonly resizeObserver: ResizeObserver | null = null;
   private readonly onResize: (() => void) | undefined;
   decorate: Decorate | null = null;
+  private readonly viewportListeners = new Set<(store: Size, vp: Viewport) => void>();
 
   constructor(canvas: HTMLCanvasElement, video: Size, options: { limits?: ZoomLimits; onResize?: () => void } = {}) {
     const ctx = canvas.getContext("2d", { alpha: false });
@@ -65,6 +68,14 @@ export class ZoomView {
 
   get viewport(): Viewport {
     return this.vp;
+  }
+
+  /** Called after every zoom, pan and resize with the store size and viewport (layers on top). */
+  onViewport(listener: (store: Size, vp: Viewport) => void): () => void {
+    this.viewportListeners.add(listener);
+    return () => {
+      this.viewportListeners.delete(listener);
+    };
   }
 
   get zoomState(): ZoomState {
@@ -168,6 +179,7 @@ export class ZoomView {
 
   dispose(): void {
     this.resizeObserver?.disconnect();
+    this.viewportListeners.clear();
     this.bitmap = null;
     this.decorate = null;
   }
@@ -180,7 +192,14 @@ export class ZoomView {
     d.offsetX = String(this.vp.offsetX);
     d.offsetY = String(this.vp.offsetY);
     d.zoom = String(this.state.zoom);
+    // The same transform in CSS px of the canvas box, for tests that move a real mouse.
+    const css = cssTransform(this.vp, this.canvas.getBoundingClientRect(), this.store);
+    d.cssScaleX = String(css.scaleX);
+    d.cssScaleY = String(css.scaleY);
+    d.cssOffsetX = String(css.offsetX);
+    d.cssOffsetY = String(css.offsetY);
     this.paint();
+    for (const l of this.viewportListeners) l(this.store, this.vp);
   }
 
   private paint(): void {

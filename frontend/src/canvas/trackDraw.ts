@@ -4,8 +4,9 @@ import { videoToCanvas, type Point, type Viewport } from "./geometry";
 /**
  * Tracks drawn over a frame, in canvas px (sizes in CSS px × devicePixelRatio): the point at
  * the current frame — filled when visible, a hollow dashed ring when hidden — and a trail of
- * the neighbouring frames' visible positions, fading with distance. Shared by the refiner's
- * player, the review page and the admin's video page.
+ * the neighbouring frames' visible positions, fading with distance, and where the phase-1
+ * workers disagreed, a translucent disc as wide as the spread of their clicks. Shared by the
+ * refiner's player, the review page and the admin's video page.
  *
  * An assist's unconfirmed proposal is drawn hollow (white fill, dashed outline, hollow trail
  * dots): machine-made until a person confirms it. A frame assist could not fill gets a dashed
@@ -22,17 +23,48 @@ export interface DrawnTrack {
   vis: ArrayLike<number>;
   /** Provenance codes per frame (refine/provenance.ts), if known: proposals are drawn apart. */
   provenance?: ArrayLike<number>;
+  /** Spread (video px) of the phase-1 clicks per frame where several workers answered; NaN: none. */
+  spread?: ArrayLike<number>;
 }
 
 /** A track given as (x, y, visible) per frame, as arrays for drawing. */
-export function drawnTrack(id: number, colour: string, points: readonly (readonly [number, number, boolean])[]): DrawnTrack {
-  return {
+export function drawnTrack(
+  id: number,
+  colour: string,
+  points: readonly (readonly [number, number, boolean])[],
+  phase1?: { spread: readonly (number | null)[] | null; answers: readonly number[] | null },
+): DrawnTrack {
+  const track: DrawnTrack = {
     id,
     colour,
     xs: Float64Array.from(points, (p) => p[0]),
     ys: Float64Array.from(points, (p) => p[1]),
     vis: Uint8Array.from(points, (p) => (p[2] ? 1 : 0)),
   };
+  const spread = phase1 ? answerSpread(points.length, phase1.spread, phase1.answers) : null;
+  if (spread) track.spread = spread;
+  return track;
+}
+
+/**
+ * The spread to draw per frame: only where at least two workers answered and their clicks
+ * differ (one click has no spread to show). Null when no frame has one.
+ */
+export function answerSpread(
+  numFrames: number,
+  spread: readonly (number | null)[] | null,
+  answers: readonly number[] | null,
+): Float64Array | null {
+  if (!spread) return null;
+  const out = new Float64Array(numFrames).fill(Number.NaN);
+  let any = false;
+  for (let t = 0; t < numFrames; t++) {
+    const s = spread[t];
+    if (s === null || s === undefined || !(s > 0) || (answers?.[t] ?? 0) < 2) continue;
+    out[t] = s;
+    any = true;
+  }
+  return any ? out : null;
 }
 
 export const TRACK_COLOURS = [
@@ -103,6 +135,8 @@ export function drawTrack(ctx: CanvasRenderingContext2D, track: DrawnTrack, vp: 
     ctx.globalAlpha = 1;
   }
   const p = videoToCanvas({ x: track.xs[t] ?? 0, y: track.ys[t] ?? 0 }, vp);
+  const spread = track.spread?.[t] ?? Number.NaN;
+  if (spread > 0) drawSpread(ctx, p, spread * vp.scale, track.colour, dpr);
   const code = track.provenance?.[t];
   if (code === PROVENANCE.notFilled) drawNotFilled(ctx, p, dpr);
   drawPointMark(ctx, p, track.vis[t] === 1, track.colour, dpr, o.selected, code === PROVENANCE.unconfirmed);
@@ -122,6 +156,22 @@ function drawNotFilled(ctx: CanvasRenderingContext2D, p: Point, dpr: number): vo
   ctx.lineWidth = 1.5 * dpr;
   ctx.strokeStyle = NOT_FILLED_COLOUR;
   ctx.strokeRect(p.x - r, p.y - r, 2 * r, 2 * r);
+  ctx.restore();
+}
+
+/** The phase-1 clicks' spread: a translucent disc of radius `r` canvas px with a thin rim. */
+export function drawSpread(ctx: CanvasRenderingContext2D, p: Point, r: number, colour: string, dpr: number): void {
+  ctx.save();
+  ctx.beginPath();
+  ctx.arc(p.x, p.y, Math.max(r, 2 * dpr), 0, Math.PI * 2);
+  ctx.globalAlpha = 0.18;
+  ctx.fillStyle = colour;
+  ctx.fill();
+  ctx.globalAlpha = 0.75;
+  ctx.setLineDash([4 * dpr, 3 * dpr]);
+  ctx.lineWidth = 1 * dpr;
+  ctx.strokeStyle = colour;
+  ctx.stroke();
   ctx.restore();
 }
 

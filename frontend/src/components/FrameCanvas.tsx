@@ -1,4 +1,4 @@
-import { useEffect, useLayoutEffect, useRef } from "react";
+import { useEffect, useImperativeHandle, useLayoutEffect, useRef, type RefObject } from "react";
 import { mediaUrls } from "../api/endpoints";
 import type { Video } from "../api/types";
 import {
@@ -10,6 +10,15 @@ import {
   type StageMode,
 } from "../canvas";
 import type { Point } from "../canvas/geometry";
+import type { DrawnTrack } from "../canvas/trackDraw";
+
+/** Zoom and loupe commands (keys and buttons drive them without a React render). */
+export interface StageControls {
+  zoomBy: (factor: number) => void;
+  resetZoom: () => void;
+  toggleLoupe: () => boolean;
+  readonly zoom: number;
+}
 
 /** What the annotation layer over the frame shows and how it reacts to the pointer. */
 export interface FrameAnnotations {
@@ -40,24 +49,44 @@ export interface FrameCanvasProps {
   onError?: (index: number, error: unknown) => void;
   /** Masks, queries and boxes drawn over the frame (a second, transparent canvas). */
   annotations?: FrameAnnotations;
+  /** Tracks drawn over the frame (on the annotation canvas); keep the array stable. */
+  tracks?: readonly DrawnTrack[];
+  tracksShown?: boolean;
+  controls?: RefObject<StageControls | null>;
+  onZoom?: (zoom: number) => void;
 }
 
 const NO_BOXES: ReadonlyMap<number, readonly SamplingBox[]> = new Map();
+const NO_TRACKS: readonly DrawnTrack[] = [];
 
 /**
  * The one React wrapper around the canvas layer (STYLE rule 11): it owns a FrameStage for the
  * lifetime of the video and forwards its events as props. No drawing logic lives here.
  */
-export function FrameCanvas({ video, frame, prefetchRadius, onDrawn, onLoadingChange, onError, annotations }: FrameCanvasProps) {
+export function FrameCanvas({
+  video,
+  frame,
+  prefetchRadius,
+  onDrawn,
+  onLoadingChange,
+  onError,
+  annotations,
+  tracks = NO_TRACKS,
+  tracksShown = true,
+  controls,
+  onZoom,
+}: FrameCanvasProps) {
   const canvasRef = useRef<HTMLCanvasElement>(null);
   const overlayRef = useRef<HTMLCanvasElement>(null);
   const stageRef = useRef<FrameStage | null>(null);
   const frameRef = useRef(frame);
-  const callbacks = useRef({ onDrawn, onLoadingChange, onError });
+  const callbacks = useRef({ onDrawn, onLoadingChange, onError, onZoom });
   const latest = useRef(annotations);
+  const latestTracks = useRef({ tracks, tracksShown });
 
   useEffect(() => {
-    callbacks.current = { onDrawn, onLoadingChange, onError };
+    callbacks.current = { onDrawn, onLoadingChange, onError, onZoom };
+    latestTracks.current = { tracks, tracksShown };
     latest.current = annotations;
   });
 
@@ -77,6 +106,7 @@ export function FrameCanvas({ video, frame, prefetchRadius, onDrawn, onLoadingCh
       stage.on("drawn", (i) => callbacks.current.onDrawn?.(i)),
       stage.on("loading", (l) => callbacks.current.onLoadingChange?.(l)),
       stage.on("error", (i, e) => callbacks.current.onError?.(i, e)),
+      stage.on("zoom", (z) => callbacks.current.onZoom?.(z)),
     ];
     const layer = stage.annotations;
     const a = latest.current;
@@ -94,6 +124,7 @@ export function FrameCanvas({ video, frame, prefetchRadius, onDrawn, onLoadingCh
       layer.setLayers(a.layers);
       layer.setMaskSource(a.maskUrl);
       layer.setBoxes(a.boxes ?? NO_BOXES, a.boxKind ?? "foreground");
+      layer.setTracks(latestTracks.current.tracks, latestTracks.current.tracksShown);
     }
     stage.show(frameRef.current);
     return () => {
@@ -135,6 +166,27 @@ export function FrameCanvas({ video, frame, prefetchRadius, onDrawn, onLoadingCh
   useLayoutEffect(() => {
     stageRef.current?.annotations?.setBoxes(boxes, boxKind);
   }, [boxes, boxKind]);
+  useLayoutEffect(() => {
+    stageRef.current?.setTracks(tracks, tracksShown);
+  }, [tracks, tracksShown]);
+
+  useImperativeHandle(
+    controls,
+    () => ({
+      zoomBy: (f) => stageRef.current?.zoomBy(f),
+      resetZoom: () => stageRef.current?.resetZoom(),
+      toggleLoupe: () => {
+        const s = stageRef.current;
+        if (!s) return false;
+        s.setLoupe(!s.loupe);
+        return s.loupe;
+      },
+      get zoom() {
+        return stageRef.current?.zoom ?? 1;
+      },
+    }),
+    [],
+  );
 
   return (
     <>

@@ -1,6 +1,7 @@
 import { Link, NavLink } from "react-router";
 import { useLogout } from "../api/queries";
 import type { User } from "../api/types";
+import { lastWorkPage } from "../phase1/memory";
 
 const ROLE_LABEL: Record<User["role"], string> = {
   admin: "Admin",
@@ -8,11 +9,16 @@ const ROLE_LABEL: Record<User["role"], string> = {
   worker: "Worker",
 };
 
-export function Header({ user }: { user: User | null }) {
+/**
+ * `home`: where the logo leads. A crowd worker has no home page of their own: for them the logo
+ * leads back to the task they were doing.
+ */
+export function Header({ user, home }: { user: User | null; home?: string }) {
   const logout = useLogout();
+  const to = home ?? (user?.role === "worker" ? (lastWorkPage() ?? "/") : "/");
   return (
     <header className="app-header">
-      <Link to="/" className="brand" aria-label="Tracklabel home">
+      <Link to={to} className="brand" aria-label={user?.role === "worker" ? "Tracklabel: back to your task" : "Tracklabel home"}>
         <img src="/favicon.svg" alt="" width={24} height={24} />
         <span>Tracklabel</span>
       </Link>

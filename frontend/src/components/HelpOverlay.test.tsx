@@ -25,3 +25,23 @@ describe("HelpOverlay", () => {
     expect(screen.getByText(keymap["app:help"].description)).toBeTruthy();
   });
 });
+
+describe("HelpOverlay focus", () => {
+  it("keeps Tab inside the dialog and gives the focus back on close", async () => {
+    const { fireEvent } = await import("@testing-library/react");
+    const opener = document.createElement("button");
+    opener.textContent = "Shortcuts";
+    document.body.appendChild(opener);
+    opener.focus();
+    const { unmount } = render(<HelpOverlay onClose={vi.fn()} />);
+    const close = screen.getByRole("button", { name: "Close" });
+    expect(document.activeElement).toBe(close);
+    fireEvent.keyDown(document.activeElement ?? document.body, { key: "Tab" });
+    expect(document.activeElement).toBe(close);
+    fireEvent.keyDown(document.activeElement ?? document.body, { key: "Tab", shiftKey: true });
+    expect(document.activeElement).toBe(close);
+    unmount();
+    expect(document.activeElement).toBe(opener);
+    opener.remove();
+  });
+});

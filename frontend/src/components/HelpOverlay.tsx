@@ -1,7 +1,11 @@
-import { useEffect, useRef } from "react";
+import { useRef } from "react";
+import { useDialogFocus } from "../hooks/useDialogFocus";
 import { formatKey, groupedShortcuts, type Keymap } from "../keymap";
 
-/** Keyboard shortcut reference, rendered from the same keymap the binder uses. */
+/**
+ * Keyboard shortcut reference, rendered from the same keymap the binder uses. A modal: the focus
+ * stays inside while it is open and goes back to where it was when it closes.
+ */
 export function HelpOverlay({
   onClose,
   namespaces,
@@ -13,9 +17,8 @@ export function HelpOverlay({
   map?: Keymap;
 }) {
   const closeRef = useRef<HTMLButtonElement>(null);
-  useEffect(() => {
-    closeRef.current?.focus();
-  }, []);
+  const dialogRef = useRef<HTMLDivElement>(null);
+  useDialogFocus(dialogRef, closeRef);
   const groups = groupedShortcuts(map).filter((g) => !namespaces || namespaces.includes(g.namespace));
   return (
     <div
@@ -24,7 +27,7 @@ export function HelpOverlay({
         if (e.target === e.currentTarget) onClose();
       }}
     >
-      <div role="dialog" aria-modal="true" aria-labelledby="help-title" className="overlay">
+      <div ref={dialogRef} role="dialog" aria-modal="true" aria-labelledby="help-title" className="overlay" tabIndex={-1}>
         <div className="overlay-head">
           <h2 id="help-title">Keyboard shortcuts</h2>
           <button ref={closeRef} type="button" className="button button-quiet" onClick={onClose}>

@@ -106,12 +106,11 @@ export function PairCanvas(props: PairCanvasProps) {
     else if (prev.answer !== answer) view.setAnswer(answer);
   }, [frame, answer, upcoming, mode]);
 
-  const aspect = `${String(width)} / ${String(height)}`;
   return (
     <div className="pair">
       <figure className="pair-panel pair-panel-reference">
         <figcaption className="pair-caption">{props.referenceCaption}</figcaption>
-        <div className="pair-stage" style={{ aspectRatio: aspect }}>
+        <div className="pair-stage">
           <canvas
             ref={refCanvas}
             className="pair-canvas pair-reference-canvas"
@@ -122,7 +121,7 @@ export function PairCanvas(props: PairCanvasProps) {
       </figure>
       <figure className="pair-panel pair-panel-current">
         <figcaption className="pair-caption">{props.currentCaption}</figcaption>
-        <div className="pair-stage" style={{ aspectRatio: aspect }}>
+        <div className="pair-stage">
           <canvas
             ref={curCanvas}
             className="pair-canvas pair-current-canvas"

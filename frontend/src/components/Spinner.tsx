@@ -6,3 +6,11 @@ export function Spinner({ label = "Loading" }: { label?: string }) {
     </div>
   );
 }
+
+/**
+ * The router's HydrateFallback: shown while the code of a page that loads on demand arrives on
+ * the first page load (without one, React Router warns on every staff page).
+ */
+export function PageLoading() {
+  return <Spinner label="Loading the page" />;
+}

@@ -1,4 +1,6 @@
+import { Navigate } from "react-router";
 import { useCurrentSession } from "../hooks/useCurrentSession";
+import { lastWorkPage } from "../phase1/memory";
 import { AdminHome } from "./admin/AdminHome";
 import { RefineHome } from "./refine/RefineHome";
 
@@ -6,6 +8,9 @@ export function HomePage() {
   const { user } = useCurrentSession();
   if (user.role === "admin") return <AdminHome />;
   if (user.role === "refiner") return <RefineHome />;
+  // A crowd worker who left their task (the logo, a bookmark of /) goes back to it.
+  const work = lastWorkPage();
+  if (work) return <Navigate to={work} replace />;
   return (
     <div className="empty-state">
       <h1>Welcome, {user.display_name || user.username}</h1>

@@ -1,21 +1,23 @@
-import { useCallback, useState } from "react";
+import { useCallback, useMemo, useRef, useState } from "react";
 import { Link, useNavigate, useParams, useSearchParams } from "react-router";
 import { useDeleteVideo, useRenameVideo } from "../api/datasetQueries";
 import { useVideo } from "../api/queries";
 import type { Video } from "../api/types";
 import { clampFrameIndex } from "../canvas/geometry";
 import { ErrorNotice } from "../components/ErrorNotice";
-import { FrameCanvas } from "../components/FrameCanvas";
+import { FrameCanvas, type StageControls } from "../components/FrameCanvas";
 import { HelpOverlay } from "../components/HelpOverlay";
 import { DeleteControl, RenameControl } from "../components/ManageControls";
 import { Spinner } from "../components/Spinner";
 import { frameCounter, videoSummary } from "../format";
 import { useCurrentSession } from "../hooks/useCurrentSession";
 import { useKeymap } from "../hooks/useKeymap";
+import { drawnReviewTracks, tracksWithRevision, useVideoReview } from "../hooks/useVideoTracks";
 import { FrameControls } from "./video/FrameControls";
 import { LegendBar } from "./video/QueryLegend";
 import { QueryPanel } from "./video/QueryPanel";
 import { QueryWorkbench } from "./video/QueryWorkbench";
+import { TrackLegend } from "./video/TrackLegend";
 import { useQueryTools } from "./video/useQueryTools";
 
 export function VideoPage() {
@@ -36,7 +38,19 @@ function VideoViewer({ video }: { video: Video }) {
   const [loadError, setLoadError] = useState<string | null>(null);
   const [help, setHelp] = useState(false);
   // The admin's query tools (masks, sampling, editing) over the same canvas.
-  const tools = useQueryTools(video, drawn, useCurrentSession().user.role === "admin");
+  const admin = useCurrentSession().user.role === "admin";
+  const tools = useQueryTools(video, drawn, admin);
+  // Every track with a revision, drawn as on the review page (the review listing is admin-only).
+  const review = useVideoReview(Number(video.id), admin);
+  const tracks = useMemo(() => tracksWithRevision(review.data?.tracks ?? []), [review.data]);
+  const drawnTracks = useMemo(() => drawnReviewTracks(tracks), [tracks]);
+  const [tracksShown, setTracksShown] = useState(true);
+  const stage = useRef<StageControls | null>(null);
+  const [zoom, setZoom] = useState(1);
+  const zoomBy = useCallback((how: "in" | "out" | "reset") => {
+    if (how === "reset") stage.current?.resetZoom();
+    else stage.current?.zoomBy(how === "in" ? 1.5 : 1 / 1.5);
+  }, []);
 
   const go = useCallback((t: number) => setFrame(clampFrameIndex(t, video.num_frames)), [video.num_frames]);
   const step = useCallback((d: number) => setFrame((f) => clampFrameIndex(f + d, video.num_frames)), [video.num_frames]);
@@ -52,6 +66,11 @@ function VideoViewer({ video }: { video: Video }) {
           "video:first-frame": () => go(0),
           "video:last-frame": () => go(last),
           ...tools.handlers,
+          "zoom:in": () => zoomBy("in"),
+          "zoom:out": () => zoomBy("out"),
+          "zoom:reset": () => zoomBy("reset"),
+          "zoom:loupe": () => stage.current?.toggleLoupe(),
+          ...(admin ? { "queries:tracks": () => setTracksShown((v) => !v) } : {}),
           "app:help": () => setHelp(true),
         },
   );
@@ -93,6 +112,10 @@ function VideoViewer({ video }: { video: Video }) {
               onLoadingChange={setLoading}
               onError={onError}
               annotations={tools.annotations}
+              tracks={drawnTracks}
+              tracksShown={tracksShown}
+              controls={stage}
+              onZoom={setZoom}
             />
             {loading && <div className="stage-badge">Loading frame {frame}…</div>}
             {loadError && (
@@ -102,6 +125,7 @@ function VideoViewer({ video }: { video: Video }) {
             )}
           </div>
           {tools.enabled && <LegendBar objects={tools.objects} masksShown={tools.layers.masks} />}
+          {admin && <TrackLegend tracks={tracks} shown={tracksShown} onShown={setTracksShown} zoom={zoom} onZoom={zoomBy} />}
 
           <FrameControls
             frame={frame}
@@ -117,7 +141,7 @@ function VideoViewer({ video }: { video: Video }) {
       {tools.enabled && <QueryWorkbench tools={tools} onGo={go} />}
 
       {help && (
-        <HelpOverlay onClose={() => setHelp(false)} namespaces={tools.enabled ? ["video", "queries", "app"] : ["video", "app"]} />
+        <HelpOverlay onClose={() => setHelp(false)} namespaces={tools.enabled ? ["video", "queries", "zoom", "app"] : ["video", "zoom", "app"]} />
       )}
     </div>
   );

@@ -1,5 +1,7 @@
 import { describe, expect, it } from "vitest";
 import {
+  taskScope,
+  whichPoint,
   canGoNext,
   clampPosition,
   firstUnanswered,
@@ -79,5 +81,29 @@ describe("resuming and moving", () => {
     expect(submitBlocker(frames, all, 2)).toBe("Waiting for your answers to be saved…");
     expect(submitBlocker(frames, all, 0)).toBeNull();
     expect(positionLabel(11, 180)).toBe("Frame 12 of 180");
+  });
+});
+
+describe("what a task covers (issue 10 item 3)", () => {
+  it("says how many frames, which ones, and that other sections are other tasks", () => {
+    expect(taskScope({ frames: [1, 2, 3], segment_index: 0, segment_count: 1 })).toBe("3 frames of this point");
+    const s = taskScope({ frames: [20, 21, 22, 23, 19], segment_index: 1, segment_count: 40 });
+    expect(s).toBe("5 frames of this point (video frames 19–23, section 2 of 40; the other 39 sections are separate tasks — you do only this one)");
+    expect(s).not.toMatch(/Part \d+ of \d+/);
+    expect(taskScope({ frames: [5, 6], segment_index: 0, segment_count: 2 })).toContain("the other section is a separate task");
+  });
+
+  it("tells a new point from another section of the same one", () => {
+    const seen = [
+      { id: 10, point: "a" },
+      { id: 11, point: "a" },
+      { id: 12, point: "b" },
+      { id: 13, point: "a" },
+    ];
+    expect(whichPoint(seen, 10)).toEqual({ task: 1, change: "first" });
+    expect(whichPoint(seen, 11)).toEqual({ task: 2, change: "same" });
+    expect(whichPoint(seen, 12)).toEqual({ task: 3, change: "new" });
+    expect(whichPoint(seen, 13)).toEqual({ task: 4, change: "new" });
+    expect(whichPoint(seen, 99)).toEqual({ task: 1, change: "first" });
   });
 });

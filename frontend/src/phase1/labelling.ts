@@ -1,4 +1,4 @@
-import type { ServerAnswer } from "../api/phase1Api";
+import type { Assignment, ServerAnswer } from "../api/phase1Api";
 import type { OutboxEntry } from "./outbox";
 
 /** Pure rules of the phase-1 task: resuming, moving between frames, when it can be submitted. */
@@ -82,4 +82,33 @@ export function submitBlocker(
   if (missing > 0) return missing === 1 ? "1 frame still needs an answer." : `${missing} frames still need an answer.`;
   if (pendingSaves > 0) return "Waiting for your answers to be saved…";
   return null;
+}
+
+/**
+ * What the task covers, in words. "Part 1 of 40" read as a debt of 40 parts: say instead how many
+ * frames this task has, which frames of the video they are, and that the other sections are
+ * separate tasks.
+ */
+export function taskScope(assignment: Pick<Assignment, "frames" | "segment_index" | "segment_count">): string {
+  const { frames, segment_index: i, segment_count: n } = assignment;
+  if (n <= 1 || frames.length === 0) return `${String(frames.length)} frames of this point`;
+  const lo = Math.min(...frames);
+  const hi = Math.max(...frames);
+  const others = n - 1;
+  return `${String(frames.length)} frames of this point (video frames ${String(lo)}–${String(hi)}, section ${String(i + 1)} of ${String(n)}; the other ${others === 1 ? "section is a separate task" : `${String(others)} sections are separate tasks`} — you do only this one)`;
+}
+
+/** One point of one video: two tasks (sections) of the same track share it. */
+export function pointKey(a: Assignment): string {
+  return `${String(a.video.id)}:${String(a.query.frame)}:${String(a.query.x)}:${String(a.query.y)}`;
+}
+
+/**
+ * How this task's point relates to the worker's task before it on this page: their first task,
+ * a different point ("new"), or another section of the same point ("same"); `task` counts from 1.
+ */
+export function whichPoint(seen: readonly { id: number; point: string }[], id: number): { task: number; change: "first" | "new" | "same" } {
+  const i = seen.findIndex((s) => s.id === id);
+  if (i <= 0) return { task: 1, change: "first" };
+  return { task: i + 1, change: seen[i - 1]?.point === seen[i]?.point ? "same" : "new" };
 }

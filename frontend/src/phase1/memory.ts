@@ -3,8 +3,9 @@ import type { Assignment } from "../api/phase1Api";
 /**
  * What the labelling page remembers in localStorage besides the outbox: the last assignment per
  * campaign (so a reload while offline can still show the task, and a reload after submitting
- * shows the completion code instead of starting a new segment) and whether the worker has
- * closed the instructions.
+ * shows the completion code instead of starting a new segment), whether the worker has
+ * closed the instructions, and the address of the work page they were last on (the logo and
+ * the home page lead back to it).
  */
 
 const PREFIX = "tracklabel:phase1:";
@@ -58,5 +59,24 @@ export function markInstructionsSeen(): void {
     storage()?.setItem(`${PREFIX}instructions-seen`, "1");
   } catch {
     // ignore
+  }
+}
+
+/** The work page (path and query string) the worker is on, so the logo leads back to it. */
+export function rememberWorkPage(path: string): void {
+  try {
+    storage()?.setItem(`${PREFIX}work-page`, path);
+  } catch {
+    // ignore: the logo then leads to the home page
+  }
+}
+
+export function lastWorkPage(): string | null {
+  try {
+    const path = storage()?.getItem(`${PREFIX}work-page`) ?? null;
+    // Only a path of this app's work pages, never another origin.
+    return path && /^\/work\/\d+(\?|$)/.test(path) ? path : null;
+  } catch {
+    return null;
   }
 }

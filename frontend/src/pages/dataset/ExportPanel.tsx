@@ -2,12 +2,15 @@ import { useEffect, useId, useRef, useState, type SubmitEvent } from "react";
 import { useExportDownload, type ExportSaved } from "../../api/datasetQueries";
 import type { ExportFormat, ExportProgress, RevisionPolicy, Unconfirmed } from "../../api/datasetsApi";
 import type { Dataset } from "../../api/types";
+import { ApiError } from "../../api/errors";
 import { ErrorNotice } from "../../components/ErrorNotice";
 import { formatBytes } from "../../format";
 import { cliCommand, DEFAULT_REVISION, FORMATS, optionOf, REVISIONS, UNCONFIRMED_HELP } from "./exportOptions";
 import { int, plural } from "./statsFormat";
 
 const isAbort = (err: unknown) => err instanceof DOMException && err.name === "AbortError";
+/** The server refused before writing (e.g. no track to export): not a failure of the export. */
+const isConflict = (err: unknown) => err instanceof ApiError && err.status === 409;
 
 export function ExportPanel({ dataset }: { dataset: Dataset }) {
   const [format, setFormat] = useState<ExportFormat>("itto");
@@ -119,7 +122,9 @@ export function ExportPanel({ dataset }: { dataset: Dataset }) {
           Download cancelled; nothing was saved.
         </p>
       )}
-      {download.isError && !cancelled && <ErrorNotice error={download.error} title="Export failed:" />}
+      {download.isError && !cancelled && (
+        <ErrorNotice error={download.error} title={isConflict(download.error) ? "Nothing exported:" : "Export failed:"} />
+      )}
 
       <CliHint datasetName={dataset.name} format={format} revision={revision} unconfirmed={unconfirmed} />
     </section>
@@ -163,12 +168,7 @@ function SavedLine({ saved, format }: { saved: ExportSaved; format: ExportFormat
           {plural(tracks, "track")}, {skipped === null ? "?" : int(skipped)} skipped
         </div>
       )}
-      {tracks === 0 && (
-        <div className="small">
-          No track has a revision for this policy, so the export holds frames and metadata only.
-        </div>
-      )}
-      {skipped !== null && skipped > 0 && tracks !== 0 && (
+      {skipped !== null && skipped > 0 && (
         <div className="small">
           Skipped tracks have no revision for this policy
           {format === "tapvid" ? "." : "; export.json in the zip lists them."}

@@ -100,7 +100,7 @@ export function CompletionScreen({
       {onAnother && !mturk && (
         <div className="completion-more">
           <button type="button" className="button" onClick={onAnother}>
-            Label another part
+            Label another task
           </button>
         </div>
       )}

@@ -1,7 +1,16 @@
 import { memo } from "react";
 
 /** The short how-to shown to crowd workers, with a drawn example (no training needed). */
-export const Instructions = memo(function Instructions({ open, onToggle }: { open: boolean; onToggle?: () => void }) {
+export const Instructions = memo(function Instructions({
+  open,
+  onToggle,
+  hasBox = true,
+}: {
+  open: boolean;
+  onToggle?: () => void;
+  /** The reference shows the object's dashed box (queries without a mask have none). */
+  hasBox?: boolean;
+}) {
   return (
     <section className={`instructions card${open ? "" : " instructions-closed"}`} aria-labelledby="instructions-title">
       <div className="instructions-head">
@@ -26,7 +35,7 @@ export const Instructions = memo(function Instructions({ open, onToggle }: { ope
           <ol className="instructions-steps">
             <li>
               <strong>Look at the reference</strong> on the left: the <span className="yellow-word">yellow arrow</span> points at
-              one spot on an object (the object is inside the dashed box).
+              one spot{hasBox ? " on an object (the object is inside the dashed box)" : ""}.
             </li>
             <li>
               <strong>Find the same spot</strong> in the frame on the right and <strong>click it</strong>. Click again to move
@@ -41,7 +50,7 @@ export const Instructions = memo(function Instructions({ open, onToggle }: { ope
               your connection drops. At the end, press <strong>Submit</strong> to get your completion code.
             </li>
           </ol>
-          <ExampleFigure />
+          <ExampleFigure hasBox={hasBox} />
         </div>
       )}
     </section>
@@ -49,7 +58,7 @@ export const Instructions = memo(function Instructions({ open, onToggle }: { ope
 });
 
 /** Reference with the arrow, the same spot clicked in a later frame, and a hidden case. */
-function ExampleFigure() {
+function ExampleFigure({ hasBox }: { hasBox: boolean }) {
   return (
     <figure className="instructions-example">
       <svg viewBox="0 0 480 130" role="img" aria-label="Example: the spot the arrow shows, clicked in another frame; when covered, press Hidden">
@@ -63,7 +72,7 @@ function ExampleFigure() {
         <rect x="0" y="0" width="150" height="100" rx="4" fill="url(#ex-bg)" />
         <ellipse cx="62" cy="55" rx="30" ry="20" fill="#d9743f" />
         <circle cx="72" cy="48" r="4" fill="#f3d9b1" />
-        <rect x="28" y="31" width="68" height="48" fill="none" stroke="#ffd400" strokeWidth="1.5" strokeDasharray="5 3" />
+        {hasBox && <rect x="28" y="31" width="68" height="48" fill="none" stroke="#ffd400" strokeWidth="1.5" strokeDasharray="5 3" />}
         <line x1="116" y1="14" x2="80" y2="42" stroke="#000" strokeWidth="7" strokeLinecap="round" />
         <line x1="116" y1="14" x2="80" y2="42" stroke="#ffd400" strokeWidth="4" strokeLinecap="round" />
         <polygon points="76,46 90,44 80,33" fill="#ffd400" stroke="#000" strokeWidth="1" />

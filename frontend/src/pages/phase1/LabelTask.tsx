@@ -15,7 +15,9 @@ import {
   progressOf,
   resumePosition,
   submitBlocker,
+  taskScope,
   type LocalAnswer,
+  type whichPoint,
 } from "../../phase1/labelling";
 import { instructionsSeen, markInstructionsSeen } from "../../phase1/memory";
 import { warmFrames } from "../../phase1/offlineFrames";
@@ -29,6 +31,7 @@ import { ProgressStrip } from "./ProgressStrip";
 import { SaveIndicator } from "./SaveIndicator";
 
 const ZOOM_STEP = 1.5;
+const FIRST_TASK = { task: 1, change: "first" } as const;
 /** Frames of the segment fetched ahead for offline use. */
 const WARM_FRAMES = 400;
 
@@ -39,10 +42,13 @@ const noFocusOnPointer = (e: React.PointerEvent) => {
 
 export function LabelTask({
   assignment,
+  point = FIRST_TASK,
   onSubmitted,
   onAnswersChange,
 }: {
   assignment: Assignment;
+  /** Which task of the worker's on this page this is, and whether its point is new to them. */
+  point?: ReturnType<typeof whichPoint>;
   onSubmitted: (result: SubmitOut) => void;
   /** Every change of the answers (the page keeps a snapshot for an offline reload). */
   onAnswersChange?: (answers: ReadonlyMap<number, LocalAnswer>) => void;
@@ -231,10 +237,27 @@ export function LabelTask({
   return (
     <div className="label-task">
       <div className="task-head">
-        <div>
-          <h1 className="task-title">Find the point in every frame</h1>
-          <p className="muted small">
-            Part {assignment.segment_index + 1} of {assignment.segment_count} · {progress.answered} of {progress.total} frames answered
+        <div className="task-head-left">
+          <h1 className="task-title">
+            {point.change === "new" && (
+              <span className="new-point-badge" data-testid="new-point">
+                New point · task {point.task}
+              </span>
+            )}
+            {point.change === "same" && (
+              <span className="new-point-badge same-point-badge" data-testid="same-point">
+                Same point, more frames
+              </span>
+            )}{" "}
+            Find the point in every frame
+          </h1>
+          <p className="muted small task-scope">
+            {point.change === "new" && (
+              <strong className="new-point-text" role="status">
+                A different point from your last task: look at the yellow arrow in the reference first.{" "}
+              </strong>
+            )}
+            {taskScope(assignment)}
           </p>
         </div>
         <div className="task-head-right">
@@ -258,7 +281,7 @@ export function LabelTask({
         </div>
       )}
 
-      <Instructions open={instructionsOpen} onToggle={closeInstructions} />
+      <Instructions open={instructionsOpen} onToggle={closeInstructions} hasBox={query.bbox !== null} />
 
       <PairCanvas
         video={video}
@@ -358,14 +381,15 @@ export function LabelTask({
         )}
       </div>
 
-      <ProgressStrip frames={frames} answers={answers} pos={pos} firstOpen={firstOpen} onJump={goTo} />
-
       <div className={`submit-row card${progress.complete ? " submit-ready" : ""}`}>
-        <div>
-          <strong>
-            {progress.answered} of {progress.total} frames answered
-          </strong>
-          <p className="muted small">{blocker ?? "All done — submit to get your completion code."}</p>
+        <div className="submit-progress">
+          <div className="submit-progress-text">
+            <strong data-testid="answered-count">
+              {progress.answered} of {progress.total} frames answered
+            </strong>{" "}
+            <span className="muted small">{blocker ?? "All done — submit to get your completion code."}</span>
+          </div>
+          <ProgressStrip frames={frames} answers={answers} pos={pos} firstOpen={firstOpen} onJump={goTo} />
           {submitError && (
             <p className="notice notice-error" role="alert">
               {submitError}

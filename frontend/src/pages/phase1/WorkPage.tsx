@@ -1,6 +1,6 @@
 import { useQueryClient } from "@tanstack/react-query";
 import { useCallback, useEffect, useRef, useState } from "react";
-import { useParams, useSearchParams } from "react-router";
+import { useLocation, useParams, useSearchParams } from "react-router";
 import { api } from "../../api/endpoints";
 import { phase1Api, type SubmitOut } from "../../api/phase1Api";
 import { queryKeys } from "../../api/queries";
@@ -9,8 +9,8 @@ import { ErrorNotice } from "../../components/ErrorNotice";
 import { Header } from "../../components/Header";
 import { Spinner } from "../../components/Spinner";
 import { bootWork, type BootState } from "../../phase1/boot";
-import type { LocalAnswer } from "../../phase1/labelling";
-import { loadLast, saveLast } from "../../phase1/memory";
+import { pointKey, whichPoint, type LocalAnswer } from "../../phase1/labelling";
+import { loadLast, rememberWorkPage, saveLast } from "../../phase1/memory";
 import { platformParams } from "../../phase1/platform";
 import { CompletionScreen } from "./CompletionScreen";
 import { LabelTask } from "./LabelTask";
@@ -40,8 +40,19 @@ export function WorkPage() {
   const [params] = useState(() => platformParams(search));
   const platformAssignment = params.assignmentId ?? null;
   const [state, setState] = useState<BootState | null>(null);
+  // Tasks this worker started on this page, and which point each was: a task on a point other
+  // than the last one is announced as a new point.
+  const [seen, setSeen] = useState<{ id: number; point: string }[]>([]);
+  const task = state?.kind === "task" ? state.assignment : null;
+  const which = task ? whichPoint(seen, task.id) : ({ task: 1, change: "first" } as const);
   const qc = useQueryClient();
   useOfflineShell();
+  // The logo (and the home page) lead back here, with the platform's parameters.
+  const location = useLocation();
+  const here = `${location.pathname}${location.search}`;
+  useEffect(() => {
+    rememberWorkPage(here);
+  }, [here]);
 
   // Each boot has a serial number: an answer from an older one (a retry raced it) is dropped.
   const serial = useRef(0);
@@ -49,7 +60,12 @@ export function WorkPage() {
     (another: boolean) => {
       const n = ++serial.current;
       void bootWork(campaignId, platformAssignment, deps, { another }).then((s) => {
-        if (serial.current === n) setState(s);
+        if (serial.current !== n) return;
+        setState(s);
+        if (s.kind === "task") {
+          const a = s.assignment;
+          setSeen((list) => (list.some((x) => x.id === a.id) ? list : [...list, { id: a.id, point: pointKey(a) }]));
+        }
       });
     },
     [campaignId, platformAssignment],
@@ -108,10 +124,11 @@ export function WorkPage() {
 
   return (
     <div className="app work-app">
-      <Header user={headerUser} />
+      <Header user={headerUser} home={here} />
       <main className="page page-wide">
         <WorkBody
           state={state}
+          point={which}
           params={params}
           onSubmitted={onSubmitted}
           onAnswersChange={onAnswersChange}
@@ -126,6 +143,7 @@ export function WorkPage() {
 
 function WorkBody({
   state,
+  point,
   params,
   onSubmitted,
   onAnswersChange,
@@ -134,6 +152,7 @@ function WorkBody({
   onRetry,
 }: {
   state: BootState | null;
+  point: ReturnType<typeof whichPoint>;
   params: Record<string, string>;
   onSubmitted: (r: SubmitOut) => void;
   onAnswersChange: (answers: ReadonlyMap<number, LocalAnswer>) => void;
@@ -148,6 +167,7 @@ function WorkBody({
         <LabelTask
           key={state.assignment.id}
           assignment={state.assignment}
+          point={point}
           onSubmitted={onSubmitted}
           onAnswersChange={onAnswersChange}
         />

@@ -1,4 +1,4 @@
-import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
+import { useMutation, useQueryClient } from "@tanstack/react-query";
 import { useCallback, useEffect, useMemo, useRef, useState } from "react";
 import { Link, useParams } from "react-router";
 import { mediaUrls } from "../../api/endpoints";
@@ -12,6 +12,7 @@ import { Spinner } from "../../components/Spinner";
 import { TimelineCanvas } from "../../components/TimelineCanvas";
 import { formatDateTime } from "../../format";
 import { useKeymap } from "../../hooks/useKeymap";
+import { drawnReviewTracks, tracksWithRevision, useVideoReview } from "../../hooks/useVideoTracks";
 import { TIMELINE_COLOURS } from "../../refine/timelineRows";
 import { RevisionComparison, type Compared } from "./RevisionComparison";
 
@@ -20,7 +21,7 @@ export function VideoReviewPage() {
   const { videoId = "" } = useParams();
   const id = Number(videoId);
   const qc = useQueryClient();
-  const review = useQuery({ queryKey: ["review", id], queryFn: () => refineApi.videoReview(id) });
+  const review = useVideoReview(id);
   const [selected, setSelected] = useState<number | null>(null);
   const challenge = useMutation({
     mutationFn: (on: boolean) => refineApi.setChallenging(id, on),
@@ -29,7 +30,7 @@ export function VideoReviewPage() {
   if (review.isPending) return <Spinner label="Loading the tracks" />;
   if (review.isError) return <ErrorNotice error={review.error} />;
   const data = review.data;
-  const withPoints = data.tracks.filter((t) => t.points !== null);
+  const withPoints = tracksWithRevision(data.tracks);
   const current = selected ?? withPoints[0]?.track_id ?? null;
   return (
     <div className="review-page">
@@ -85,10 +86,7 @@ function ReviewBody({
   const frameUrl = useCallback((t: number) => mediaUrls.frame(video.id, t), [video.id]);
   const sel = tracks.find((t) => t.track_id === selected) ?? null;
 
-  const drawn = useMemo(
-    () => tracks.map((t, i) => drawnTrack(t.track_id, trackColour(i), t.points ?? [])),
-    [tracks],
-  );
+  const drawn = useMemo(() => drawnReviewTracks(tracks), [tracks]);
   useEffect(() => {
     const list = showAll ? [...drawn] : drawn.filter((d) => d.id === selected);
     if (compare && selected !== null) {
