@@ -9,6 +9,8 @@ export function QueryCounts({ queries, objects }: { queries: readonly QueryPoint
   return (
     <section className="card workbench-card" aria-labelledby="counts-title">
       <h2 id="counts-title">Queries per object and kind</h2>
+      {/* Scrolls inside its card on narrow screens instead of widening the page. */}
+      <div className="table-scroll">
       <table className="data-table" aria-label="Queries per object and kind">
         <thead>
           <tr>
@@ -53,6 +55,7 @@ export function QueryCounts({ queries, objects }: { queries: readonly QueryPoint
           </tr>
         </tfoot>
       </table>
+      </div>
       <p className="muted small">
         {frames.length === 0
           ? "No queries yet."
