@@ -126,3 +126,51 @@ def test_upgrading_a_database_with_data_keeps_every_row(kind: str, tmp_path: Pat
                 assert origin == "manual"
         finally:
             engine.dispose()
+
+
+@pytest.mark.parametrize("kind", ["sqlite", "postgres"])
+def test_head_and_current_revision_are_alembics(kind: str, tmp_path: Path) -> None:
+    """The CLI's and /readyz's migration check, read without Alembic, gives Alembic's answers."""
+    from alembic.runtime.migration import MigrationContext
+    from alembic.script import ScriptDirectory
+
+    script_heads = ScriptDirectory.from_config(migrate.alembic_config("sqlite://")).get_heads()
+    assert migrate.head_revisions() == frozenset(script_heads)
+    with dbutil.fresh_database(tmp_path, kind) as url:
+        engine = make_engine(url)
+        try:
+            for revision in (None, "0001", "0003", "head"):
+                if revision is not None:
+                    migrate.upgrade(url, revision)
+                with engine.connect() as conn:
+                    alembic_says = set(MigrationContext.configure(conn).get_current_heads())
+                assert migrate.current_heads(url) == alembic_says, revision
+            assert migrate.current_heads(url) == migrate.head_revisions()
+        finally:
+            engine.dispose()
+
+
+def test_heads_of_branches_and_merges(tmp_path: Path) -> None:
+    """Two branches from one root are two heads; a merge revision makes them one again."""
+    from alembic.script import ScriptDirectory
+
+    versions = tmp_path / "versions"
+    versions.mkdir()
+    files = {
+        "a": 'revision = "a"\ndown_revision = None\n',
+        "b": 'revision: str = "b"\ndown_revision: str | None = "a"\n',
+        "c": "revision = 'c'\ndown_revision = 'a'\n",
+    }
+
+    def write() -> None:
+        for name, text_ in files.items():
+            (versions / f"{name}.py").write_text(text_ + "def upgrade():\n    pass\n")
+
+    def alembic_heads() -> frozenset[str]:
+        return frozenset(ScriptDirectory(str(tmp_path)).get_heads())
+
+    write()
+    assert migrate.heads_in(tmp_path) == {"b", "c"} == alembic_heads()
+    files["m"] = 'revision = "m"\ndown_revision = ("b", "c")\n'
+    write()
+    assert migrate.heads_in(tmp_path) == {"m"} == alembic_heads()

@@ -6,29 +6,23 @@ import json
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TaskID,
-    TextColumn,
-    TimeElapsedColumn,
-)
 
-from tracklabel import migrate
-from tracklabel.auth import service as auth_service
-from tracklabel.auth.models import Role
-from tracklabel.db import Database
 from tracklabel.errors import DomainError
-from tracklabel.media import service as media_service
-from tracklabel.media.storage import MediaStore
 from tracklabel.queries.coverage import MissingFrames
-from tracklabel.settings import Settings, get_settings
+
+# Each command imports what it uses in its body: `tracklabel --help`, `tracklabel synth` or
+# `tracklabel evaluate` load neither SQLAlchemy, Alembic, OpenCV nor the web app
+# (tests/test_cli_imports.py).
+if TYPE_CHECKING:
+    from rich.progress import Progress
+
+    from tracklabel.db import Database
+    from tracklabel.settings import Settings
 
 app = typer.Typer(
     help="Tracklabel: human annotation of long-range point tracks (the ITTO protocol).",
@@ -58,6 +52,8 @@ def domain_errors() -> Iterator[None]:
 
 
 def _settings() -> Settings:
+    from tracklabel.settings import get_settings
+
     try:
         return get_settings()
     except ValueError as exc:
@@ -66,31 +62,35 @@ def _settings() -> Settings:
 
 @contextmanager
 def open_db() -> Iterator[tuple[Settings, Database]]:
+    from tracklabel import migrate
+    from tracklabel.db import Database
+
     settings = _settings()
-    heads = migrate.current_heads(settings.database_url)
-    if heads != migrate.head_revisions():
-        raise fail("the database is not migrated to the latest schema; run `tracklabel db upgrade`")
     db = Database(settings.database_url)
     try:
+        with db.engine.connect() as conn:
+            heads = migrate.heads_on(conn)
+        if heads != migrate.head_revisions():
+            raise fail(
+                "the database is not migrated to the latest schema; run `tracklabel db upgrade`"
+            )
         yield settings, db
     finally:
         db.dispose()
 
 
 def progress_bar() -> Progress:
-    return Progress(
-        TextColumn("{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        console=err,
-        transient=True,
-    )
+    """The bar of a long command on stderr (tracklabel.progress: lines where it is no TTY)."""
+    from tracklabel import progress
+
+    return progress.progress_bar(err)
 
 
 @db_app.command("upgrade")
 def db_upgrade(revision: str = "head") -> None:
     """Apply the migrations to the configured database (TRACKLABEL_DATABASE_URL)."""
+    from tracklabel import migrate
+
     settings = _settings()
     migrate.upgrade(settings.database_url, revision)
     err.print(f"database at {revision}: {_safe_url(settings.database_url)}", highlight=False)
@@ -99,6 +99,8 @@ def db_upgrade(revision: str = "head") -> None:
 @db_app.command("downgrade")
 def db_downgrade(revision: str) -> None:
     """Undo migrations down to REVISION ("base" removes the whole schema)."""
+    from tracklabel import migrate
+
     settings = _settings()
     migrate.downgrade(settings.database_url, revision)
     err.print(f"database at {revision}", highlight=False)
@@ -107,6 +109,8 @@ def db_downgrade(revision: str) -> None:
 @db_app.command("current")
 def db_current() -> None:
     """Print the database's current revision."""
+    from tracklabel import migrate
+
     settings = _settings()
     typer.echo(" ".join(sorted(migrate.current_heads(settings.database_url))) or "base")
 
@@ -128,6 +132,11 @@ def ingest(
     as_json: Annotated[bool, typer.Option("--json", help="one JSON object per video")] = False,
 ) -> None:
     """Decode videos or frame folders into a dataset."""
+    from rich.progress import TaskID
+
+    from tracklabel.media import service as media_service
+    from tracklabel.media.storage import MediaStore
+
     if name is not None and len(paths) > 1:
         raise fail("--name can only be used with a single path")
     with open_db() as (settings, db), domain_errors():
@@ -177,6 +186,8 @@ def import_masks(
     ] = MissingFrames.refuse,
 ) -> None:
     """Import object masks (DAVIS / MOSE / LVOS layout: pixel value = object id)."""
+    from tracklabel.media import service as media_service
+    from tracklabel.media.storage import MediaStore
     from tracklabel.queries import mask_import
 
     with open_db() as (settings, db), domain_errors():
@@ -224,6 +235,8 @@ def sample_queries(
     as_json: Annotated[bool, typer.Option("--json", help="print the queries as JSON")] = False,
 ) -> None:
     """Sample query points with the paper's algorithm (replaces unlabelled algorithmic ones)."""
+    from tracklabel.media import service as media_service
+    from tracklabel.media.storage import MediaStore
     from tracklabel.queries import repository as query_repository
     from tracklabel.queries import service as query_service
     from tracklabel.queries.sampling import SamplingParams
@@ -244,9 +257,15 @@ def sample_queries(
         raise fail(str(exc)) from None
     with open_db() as (settings, db), domain_errors(), db.session() as session:
         v = media_service.get_video(session, video)
-        outcome = query_service.sample_with_masks(
-            session, MediaStore(settings.media_root), v, params
-        )
+        with progress_bar() as bar:
+            task = bar.add_task("sample query frames", total=None)
+            outcome = query_service.sample_with_masks(
+                session,
+                MediaStore(settings.media_root),
+                v,
+                params,
+                progress=lambda done, total: bar.update(task, completed=done, total=total),
+            )
         labels = {o.id: o.label for o in query_repository.list_objects(session, v.id)}
         rows = [
             {
@@ -312,7 +331,7 @@ def create_admin(
     password: Annotated[str, typer.Option(prompt=True, hide_input=True, confirmation_prompt=True)],
 ) -> None:
     """Create an administrator who logs in with a password."""
-    _create_staff(username, password, Role.admin)
+    _create_staff(username, password, "admin")
 
 
 @app.command("create-refiner")
@@ -321,10 +340,14 @@ def create_refiner(
     password: Annotated[str, typer.Option(prompt=True, hide_input=True, confirmation_prompt=True)],
 ) -> None:
     """Create an expert refiner who logs in with a password."""
-    _create_staff(username, password, Role.refiner)
+    _create_staff(username, password, "refiner")
 
 
-def _create_staff(username: str, password: str, role: Role) -> None:
+def _create_staff(username: str, password: str, role_name: str) -> None:
+    from tracklabel.auth import service as auth_service
+    from tracklabel.auth.models import Role
+
+    role = Role(role_name)
     with open_db() as (_, db), domain_errors(), db.session() as session:
         user = auth_service.create_user(session, username=username, password=password, role=role)
         err.print(f"created {role.value} {user.username} (id {user.id})", highlight=False)
@@ -338,6 +361,8 @@ def create_worker(
     ),
 ) -> None:
     """Create a crowd worker and print their personal signed link."""
+    from tracklabel.auth import service as auth_service
+
     with open_db() as (settings, db), domain_errors(), db.session() as session:
         worker = auth_service.create_worker(session, display_name=name, external_id=None)
         token = auth_service.worker_link_token(settings.secret_key, worker)
@@ -379,6 +404,7 @@ def restore(
 ) -> None:
     """Put a backup back as the configured database and media directory (stop the server
     first). Then run `tracklabel db upgrade` if the backup is from an older version."""
+    from tracklabel import migrate
     from tracklabel.ops import backup as ops_backup
 
     settings = _settings()
@@ -429,6 +455,8 @@ def openapi(out: Path) -> None:
     import tempfile
 
     from tracklabel.api.app import create_app
+    from tracklabel.db import Database
+    from tracklabel.settings import Settings
 
     with tempfile.TemporaryDirectory() as tmp:
         settings = Settings(database_url="sqlite://", var_dir=Path(tmp))
@@ -440,6 +468,7 @@ def openapi(out: Path) -> None:
 def seed_demo() -> None:
     """Seed the demo dataset (two synthetic videos) and an admin whose password is printed."""
     from tracklabel.demo import seed
+    from tracklabel.media.storage import MediaStore
 
     with open_db() as (settings, db), domain_errors():
         report = seed(settings, db, MediaStore(settings.media_root), progress_bar)

@@ -17,22 +17,15 @@ import dataclasses
 import sys
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from tracklabel.evaluation.evaluate import QUERY_MODES, evaluate
-from tracklabel.evaluation.itto import IttoFormatError, iter_masks, load_itto_ground_truth
-from tracklabel.evaluation.report import RENDERERS
-from tracklabel.metrics.curve import plot_failure_curves
-from tracklabel.metrics.stats import (
-    DatasetStats,
-    VideoTracks,
-    compute_dataset_stats,
-    render_stats_markdown,
-)
+# The evaluation itself (NumPy, Matplotlib for --plot) is imported by the commands that run it:
+# `tracklabel --help` and every other command need none of it.
+if TYPE_CHECKING:
+    from tracklabel.metrics.stats import DatasetStats
 
 EXIT_OK = 0
 EXIT_PARTIAL = 1
@@ -42,6 +35,9 @@ EXIT_USAGE = 2
 def _usage_problem(
     gt: Path, pred: list[Path], names: list[str], query_mode: str, vis: float, fmt: str
 ) -> str | None:
+    from tracklabel.evaluation.evaluate import QUERY_MODES
+    from tracklabel.evaluation.report import RENDERERS
+
     if fmt not in RENDERERS:
         return f"--format must be one of {', '.join(RENDERERS)}, got {fmt!r}"
     if query_mode not in QUERY_MODES:
@@ -70,6 +66,11 @@ def evaluate_command(
     plot: Path | None = None,
 ) -> int:
     """Evaluate each ``pred`` directory against the ITTO tree ``gt``; print the report on stdout."""
+    from tracklabel.evaluation.evaluate import evaluate
+    from tracklabel.evaluation.itto import IttoFormatError, load_itto_ground_truth
+    from tracklabel.evaluation.report import RENDERERS
+    from tracklabel.progress import progress_bar
+
     err = Console(stderr=True, soft_wrap=True)
     names = list(name) if name else [p.resolve().name for p in pred]
     problem = _usage_problem(gt, pred, names, query_mode, vis_threshold, fmt)
@@ -86,20 +87,16 @@ def evaluate_command(
         for msg in ground_truth.errors:
             err.print(f"  {msg}")
         return EXIT_USAGE
-    columns = (
-        TextColumn("evaluating"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-    )
-    with Progress(*columns, console=err, transient=True, disable=not err.is_terminal) as bar:
-        task = bar.add_task("evaluate", total=len(ground_truth.videos) * len(pred))
+    with progress_bar(err) as bar:
+        task = bar.add_task("evaluating", total=len(ground_truth.videos) * len(pred))
         report = evaluate(
             ground_truth, pred, names, query_mode, vis_threshold, lambda: bar.advance(task)
         )
     sys.stdout.write(RENDERERS[fmt](report))
     sys.stdout.flush()
     if plot is not None:
+        from tracklabel.metrics.curve import plot_failure_curves
+
         plot_failure_curves({t.name: t.curve for t in report.trackers}, plot)
         err.print(f"failure curve written to {plot}")
     if report.has_errors:
@@ -114,6 +111,9 @@ def stats_from_itto_root(root: Path) -> DatasetStats:
 
     Videos that fail to load are skipped and listed in ``DatasetStats.errors``.
     """
+    from tracklabel.evaluation.itto import iter_masks, load_itto_ground_truth
+    from tracklabel.metrics.stats import VideoTracks, compute_dataset_stats
+
     ground_truth = load_itto_ground_truth(root)
 
     def videos() -> Iterator[VideoTracks]:
@@ -135,6 +135,9 @@ def stats_from_itto_root(root: Path) -> DatasetStats:
 
 def stats_command(root: Path, fmt: str = "md") -> int:
     """Print the dataset statistics of an ITTO tree (``md`` or ``json``)."""
+    from tracklabel.evaluation.itto import IttoFormatError
+    from tracklabel.metrics.stats import render_stats_markdown
+
     err = Console(stderr=True, soft_wrap=True)
     if fmt not in {"md", "json"}:
         err.print(f"[red]error:[/red] --format must be md or json, got {fmt!r}")

@@ -17,14 +17,14 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from tracklabel.export.plan import ExportPlan
+from tracklabel.export.formats import ExportFormat
 from tracklabel.export.policy import RevisionPolicy, Unconfirmed
-from tracklabel.export.service import ExportFormat
 
 if TYPE_CHECKING:
     from sqlalchemy.orm import Session
 
     from tracklabel.export.import_store import ImportProgress, ImportResult
+    from tracklabel.export.plan import ExportPlan
     from tracklabel.media.service import IngestOptions
     from tracklabel.media.storage import MediaStore
 

@@ -7,7 +7,6 @@ streaming after the request's transaction has ended.
 
 from __future__ import annotations
 
-import enum
 import logging
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -16,6 +15,7 @@ from pathlib import Path
 from sqlalchemy.orm import Session
 
 from tracklabel.errors import Conflict, NotFound
+from tracklabel.export.formats import ExportFormat as ExportFormat  # re-exported
 from tracklabel.export.itto_layout import Advance, Entry, itto_entries, manifest_entry
 from tracklabel.export.plan import ExportPlan, SessionFactory, build_plan, iter_arrays
 from tracklabel.export.policy import RevisionPolicy, Unconfirmed
@@ -28,12 +28,6 @@ from tracklabel.media.models import Dataset
 from tracklabel.media.storage import MediaStore
 
 log = logging.getLogger(__name__)
-
-
-class ExportFormat(enum.StrEnum):
-    itto = "itto"
-    tapvid = "tapvid"
-    csv = "csv"
 
 
 def find_dataset(session: Session, name: str) -> Dataset:

@@ -7,8 +7,11 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
 import re
+from collections import deque
 from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -82,9 +85,27 @@ def _check_size(size: tuple[int, int], first: tuple[int, int] | None, origin: st
         )
 
 
+def encode_threads() -> int:
+    """Threads that encode and write frames while the next ones decode (OpenCV lets go of the
+    GIL in both): one per CPU, at most four."""
+    return max(1, min(4, os.cpu_count() or 1))
+
+
+# Frames decoded but not yet written, at most (and at most this many bytes of them): decoding
+# runs ahead of the encoders only this far.
+MAX_PENDING_BYTES = 256 * 1024 * 1024
+
+
 class _FrameWriter:
     """Writes frames 0, 1, ... of one video, all in one format: JPEG when the first frame is a
-    plain JPEG (stored as it is) or when frames are encoded as JPEG, else PNG."""
+    plain JPEG (stored as it is) or when frames are encoded as JPEG, else PNG.
+
+    Every check happens in ``write``, in frame order, as the frame arrives; only encoding and
+    writing the file happen on worker threads, so decoding the next frame overlaps them. Use
+    it as a context manager: leaving the block waits for every file (and raises the first
+    write error); leaving it on an exception cancels what is queued and waits for what is
+    being written, so that nothing writes into the staging directory once it is removed.
+    """
 
     def __init__(self, out_dir: Path, options: FrameOptions) -> None:
         self.frames_dir = out_dir / "frames"
@@ -94,6 +115,24 @@ class _FrameWriter:
         self.format: str | None = None
         self.count = 0
         self.size: tuple[int, int] | None = None
+        self._threads = encode_threads()
+        self._pool = ThreadPoolExecutor(self._threads, thread_name_prefix="frame-writer")
+        self._pending: deque[Future[None]] = deque()
+        self._max_pending = 2 * self._threads
+
+    def __enter__(self) -> _FrameWriter:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, *_: object) -> None:
+        if kind is not None:
+            for future in self._pending:
+                future.cancel()
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            return
+        try:
+            self._drain()
+        finally:
+            self._pool.shutdown(wait=True)
 
     def check_declared(self, width: int, height: int, origin: str) -> None:
         """Refuse a frame from the size it declares, before it is decoded."""
@@ -104,7 +143,8 @@ class _FrameWriter:
 
     def write(self, bgr: np.ndarray, origin: str, jpeg: bytes | None = None) -> None:
         """Store the next frame: ``jpeg``, the source file when it is a plain JPEG, byte for
-        byte if the video's frames are JPEG; else ``bgr`` (its decoded pixels) encoded."""
+        byte if the video's frames are JPEG; else ``bgr`` (its decoded pixels) encoded.
+        ``bgr`` must not be changed afterwards (a worker thread may still be encoding it)."""
         h, w = bgr.shape[:2]
         if self.count >= self.options.max_frames:
             raise DecodeError(
@@ -116,15 +156,35 @@ class _FrameWriter:
             self.size = (w, h)
             self._write_thumbnail(bgr)
             self.format = "jpeg" if jpeg is not None else self.options.frame_format
+            self._max_pending = max(1, min(self._max_pending, MAX_PENDING_BYTES // bgr.nbytes))
         _check_size((w, h), self.size, origin)
         if self.format == "jpeg" and jpeg is None and self.options.frame_format == "png":
             self._to_png()  # a frame that must be encoded, in a video stored losslessly
         path = self.frames_dir / f"{self.count}{FRAME_SUFFIX[self.format or 'jpeg']}"
         if jpeg is not None and self.format == "jpeg":
-            path.write_bytes(jpeg)
-        elif not cv2.imwrite(str(path), bgr, self._params()):
-            raise DecodeError(f"could not write frame {self.count} to the media directory")
+            self._submit(self._store_bytes, path, jpeg)
+        else:
+            self._submit(self._encode, path, bgr, self._params(), self.count)
         self.count += 1
+
+    def _submit(self, fn: Callable[..., None], *args: object) -> None:
+        while len(self._pending) >= self._max_pending:
+            self._pending.popleft().result()
+        self._pending.append(self._pool.submit(fn, *args))
+
+    def _drain(self) -> None:
+        """Wait for every frame given so far to be on disk (the first error is raised)."""
+        while self._pending:
+            self._pending.popleft().result()
+
+    @staticmethod
+    def _store_bytes(path: Path, data: bytes) -> None:
+        path.write_bytes(data)
+
+    @staticmethod
+    def _encode(path: Path, bgr: np.ndarray, params: list[int], t: int) -> None:
+        if not cv2.imwrite(str(path), bgr, params):
+            raise DecodeError(f"could not write frame {t} to the media directory")
 
     def _params(self) -> list[int]:
         if self.format == "png":
@@ -133,6 +193,7 @@ class _FrameWriter:
 
     def _to_png(self) -> None:
         """The JPEGs stored so far become PNGs of their decoded pixels (nothing is lost)."""
+        self._drain()
         self.format = "png"
         for t in range(self.count):
             old = self.frames_dir / f"{t}.jpg"
@@ -169,20 +230,20 @@ def decode_video_file(
         header = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
         header_frames = header if header > 0 else None
         fps = float(cap.get(cv2.CAP_PROP_FPS))
-        writer = _FrameWriter(out_dir, options)
-        width = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH))
-        height = int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
-        if width > 0 and height > 0:  # what the stream declares; checked again on frame 0
-            writer.check_declared(width, height, name)
-        while True:
-            ok, frame = cap.read()
-            if not ok or frame is None:
-                break
-            if frame.ndim == 2:
-                frame = cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
-            writer.write(frame, f"frame {writer.count} of {name}")
-            if progress is not None:
-                progress(writer.count, header_frames)
+        with _FrameWriter(out_dir, options) as writer:
+            width = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH))
+            height = int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
+            if width > 0 and height > 0:  # what the stream declares; checked again on frame 0
+                writer.check_declared(width, height, name)
+            while True:
+                ok, frame = cap.read()
+                if not ok or frame is None:
+                    break
+                if frame.ndim == 2:
+                    frame = cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
+                writer.write(frame, f"frame {writer.count} of {name}")
+                if progress is not None:
+                    progress(writer.count, header_frames)
     finally:
         cap.release()
     if writer.count == 0:
@@ -277,21 +338,21 @@ def _decode_frame_sources(
     fps: float | None,
     progress: Progress | None,
 ) -> Decoded:
-    writer = _FrameWriter(out_dir, options)
     h = hashlib.sha256()
-    for name, read in items:
-        data = read()
-        h.update(name.encode() + b"\0" + data)
-        header = image_header(data)
-        if header is None:
-            raise DecodeError(f"{origin}: {name} is not a readable image (not a PNG or JPEG)")
-        writer.check_declared(header.width, header.height, f"{origin}: {name}")
-        image = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
-        if image is None:
-            raise DecodeError(f"{origin}: {name} is not a readable image")
-        writer.write(image, f"{origin}: {name}", data if header.plain_jpeg else None)
-        if progress is not None:
-            progress(writer.count, len(items))
+    with _FrameWriter(out_dir, options) as writer:
+        for name, read in items:
+            data = read()
+            h.update(name.encode() + b"\0" + data)
+            header = image_header(data)
+            if header is None:
+                raise DecodeError(f"{origin}: {name} is not a readable image (not a PNG or JPEG)")
+            writer.check_declared(header.width, header.height, f"{origin}: {name}")
+            image = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
+            if image is None:
+                raise DecodeError(f"{origin}: {name} is not a readable image")
+            writer.write(image, f"{origin}: {name}", data if header.plain_jpeg else None)
+            if progress is not None:
+                progress(writer.count, len(items))
     assert writer.size is not None
     return Decoded(
         source_kind="frames",

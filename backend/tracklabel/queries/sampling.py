@@ -195,9 +195,11 @@ def sample_queries(
     width: int,
     height: int,
     params: SamplingParams | None = None,
+    progress: Callable[[int, int | None], None] | None = None,
 ) -> SamplingResult:
     """Sample the queries of one video. ``frames[t]`` or ``frames(t)`` gives (RGB uint8
-    [H, W, 3], label mask [H, W]); it is read once per query frame."""
+    [H, W, 3], label mask [H, W]); it is read once per query frame. ``progress(done, total)``
+    is told of each query frame sampled."""
     params = params or SamplingParams()
     get = frames.__getitem__ if isinstance(frames, Mapping) else frames
     moving = sorted(set(moving_ids))
@@ -205,7 +207,11 @@ def sample_queries(
         raise ValueError("moving object ids must be positive (0 is the background)")
     qframes = query_frames(params, num_frames)
     report = _Report()
-    draws = [_sample_frame(get(t), t, moving, width, height, params, report) for t in qframes]
+    draws = []
+    for t in qframes:
+        draws.append(_sample_frame(get(t), t, moving, width, height, params, report))
+        if progress is not None:
+            progress(len(draws), len(qframes))
     weights = [len(d.foreground) for d in draws]
     allowed = max_background(sum(weights), params.background_max_share)
     target = allowed if params.background_points is None else min(allowed, params.background_points)

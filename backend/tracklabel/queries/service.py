@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import cv2
@@ -163,6 +163,7 @@ def sample_with_masks(
     video: Video,
     params: SamplingParams,
     author_id: int | None = None,
+    progress: Callable[[int, int | None], None] | None = None,
 ) -> SamplingOutcome:
     if video.masks_imported_at is None:
         raise InvalidInput(
@@ -177,7 +178,9 @@ def sample_with_masks(
     def frame(t: int) -> tuple[np.ndarray, np.ndarray]:
         return read_frame_rgb(store, video, t), read_mask(store, video, t)
 
-    result = sample_queries(frame, moving, video.num_frames, video.width, video.height, params)
+    result = sample_queries(
+        frame, moving, video.num_frames, video.width, video.height, params, progress
+    )
     run, created, removed, kept, dup = _replace_algorithmic(
         session,
         video,
