@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -82,12 +83,20 @@ def make_video(path: Path, frames: int, width: int, height: int) -> Path:
 
 
 def timed(cmd: list[str], env: dict[str, str]) -> float:
+    return timed_cpu(cmd, env)[0]
+
+
+def timed_cpu(cmd: list[str], env: dict[str, str]) -> tuple[float, float]:
+    """(wall seconds, CPU seconds: user + system of the process and its threads)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
     elapsed = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed:\n{done.stdout}{done.stderr}")
-    return elapsed
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return elapsed, cpu
 
 
 def startup(runs: int, env: dict[str, str]) -> None:
@@ -129,20 +138,25 @@ def ingest_rounds(video: Path, rounds: int, tmp: Path, env: dict[str, str]) -> N
     plain: list[float] = []
     ours: list[float] = []
     ratios: list[float] = []
+    cpu_ratios: list[float] = []
     for k in range(rounds):
         out = tmp / f"plain{k}"
-        loop = timed([sys.executable, "-c", PLAIN_LOOP, str(video), str(out), "92"], env)
+        loop, loop_cpu = timed_cpu(
+            [sys.executable, "-c", PLAIN_LOOP, str(video), str(out), "92"], env
+        )
         shutil.rmtree(out)
-        ingest = timed(
+        ingest, ingest_cpu = timed_cpu(
             [str(BIN / "tracklabel"), "ingest", str(video), "--dataset", f"bench{k}"], ingest_env
         )
         shutil.rmtree(var / "media" / "videos")  # the disk holds one copy at a time
         plain.append(loop)
         ours.append(ingest)
         ratios.append(ingest / loop)
+        cpu_ratios.append(ingest_cpu / loop_cpu)
         print(
-            f"  round {k + 1}: plain loop {loop:.2f} s, tracklabel ingest {ingest:.2f} s, "
-            f"ratio {ingest / loop:.2f}  ({load()})",
+            f"  round {k + 1}: plain loop {loop:.2f} s (CPU {loop_cpu:.2f} s), tracklabel ingest "
+            f"{ingest:.2f} s (CPU {ingest_cpu:.2f} s), ratio {ingest / loop:.2f} (CPU "
+            f"{ingest_cpu / loop_cpu:.2f})  ({load()})",
             flush=True,
         )
     ratio = statistics.median(ratios)
@@ -150,7 +164,8 @@ def ingest_rounds(video: Path, rounds: int, tmp: Path, env: dict[str, str]) -> N
     print(
         f"  median: plain loop {statistics.median(plain):.2f} s, tracklabel ingest "
         f"{statistics.median(ours):.2f} s; ratio {ratio:.2f} (best {min(ratios):.2f}, worst "
-        f"{max(ratios):.2f}); {verdict} the target of ≤ {TARGET}",
+        f"{max(ratios):.2f}); {verdict} the target of ≤ {TARGET}; CPU-time ratio "
+        f"{statistics.median(cpu_ratios):.2f}",
         flush=True,
     )
 
