@@ -100,9 +100,11 @@ test("assist: two keyframes, F, proposals on the timeline, one undo step, confir
   // The admin enables assist on the queue's page (it is off by default).
   await admin.goto(`/refine/queues/${String(fx.queueId)}`);
   const box = admin.getByRole("checkbox", { name: /Track assist/ });
+  // A loaded machine may take a while to serve the page and to answer the PATCH and refetch.
+  await expect(box).toBeVisible({ timeout: 20_000 });
   await expect(box).not.toBeChecked();
   await box.click();
-  await expect(box).toBeChecked();
+  await expect(box).toBeChecked({ timeout: 15_000 });
   const queue = (await (await request.get(`/api/refine/queues/${String(fx.queueId)}`)).json()) as { assist_enabled: boolean };
   expect(queue.assist_enabled).toBe(true);
 
