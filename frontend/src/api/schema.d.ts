@@ -2453,6 +2453,10 @@ export interface components {
             /** Accepted Revision Id */
             accepted_revision_id: number | null;
             head: components["schemas"]["RevisionRef"] | null;
+            /** Phase1 Answers */
+            phase1_answers?: number[] | null;
+            /** Phase1 Spread */
+            phase1_spread?: (number | null)[] | null;
             /** Points */
             points: [
                 number,
