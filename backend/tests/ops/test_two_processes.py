@@ -73,6 +73,9 @@ def deployment(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Deployment]
             "TRACKLABEL_DATABASE_URL": url,
             "TRACKLABEL_VAR_DIR": str(tmp / "var"),
             "TRACKLABEL_FRONTEND_DIST": str(tmp / "no-frontend"),
+            # Every client here is 127.0.0.1: the per-address entry limit (phase1.entries)
+            # would count all the test's workers as one client.
+            "TRACKLABEL_ENTRIES_PER_ADDRESS": "100000",
         }
         # Two replicas starting at once both migrate the empty database.
         procs = [
