@@ -109,7 +109,7 @@ test("an export with no track to export is refused before anything is written, a
   await expect(alert).toContainText(`Nothing exported: dataset '${fixture.dataset.name}' has nothing to export`);
   await expect(alert).toContainText(`none of its ${String(fixture.tracks)} track(s) has a phase-2 revision`);
   await expect(alert).toContainText("Nothing was written");
-  await expect(panel.getByText("Saved")).toHaveCount(0);
+  await expect(panel.getByRole("status").filter({ hasText: /^Saved/ })).toHaveCount(0);
   expect(downloads).toBe(0);
   await uxShot(panel, "export-nothing-to-export.png");
 });

@@ -254,7 +254,7 @@ test("an admin starts a campaign from the campaigns page, pauses and resumes it,
   const g = await grace.newPage();
   await g.goto(new URL(personal).pathname + new URL(personal).search);
   await expect(g).toHaveURL(new RegExp(`/work/${campaignId}$`));
-  await expect(g.getByText("Part 2 of 2", { exact: false })).toBeVisible();
+  await expect(g.getByText("section 2 of 2", { exact: false })).toBeVisible();
   await expect(g.locator("canvas.pair-current-canvas")).toHaveAttribute("data-frame", "7");
   await grace.close();
 
