@@ -66,11 +66,16 @@ lint: $(VENV)/.installed frontend/node_modules/.installed e2e/node_modules/.inst
 	cd frontend && npm run typecheck && npm run lint
 	cd e2e && npx tsc --noEmit
 
+# Spread over the cores (pytest-xdist; each worker migrates a database of its own), one test
+# file per worker at a time; the slowest tests are listed at the end.
+PYTEST_WORKERS ?= auto
+PYTEST_PARALLEL := -n $(PYTEST_WORKERS) --dist loadfile --durations=12
+
 test-sqlite: $(VENV)/.installed
-	cd backend && TRACKLABEL_TEST_DB=sqlite $(BIN)/pytest
+	cd backend && TRACKLABEL_TEST_DB=sqlite $(BIN)/pytest $(PYTEST_PARALLEL)
 
 test-postgres: $(VENV)/.installed
-	cd backend && TRACKLABEL_TEST_DB=postgres $(BIN)/pytest -m db
+	cd backend && TRACKLABEL_TEST_DB=postgres $(BIN)/pytest -m db $(PYTEST_PARALLEL)
 
 test-backend: test-sqlite test-postgres
 

@@ -32,7 +32,8 @@ const FPS = 30;
 const THINK_MS = 150;
 /** Typical keyboard auto-repeat (X11 and macOS defaults are 25–33 per second). */
 const REPEAT_MS = 33;
-const START = Math.min(100, Math.floor(FRAMES / 4));
+// A multiple of 5: the warm-up reaches it with Shift+D.
+const START = Math.min(100, Math.floor(FRAMES / 20) * 5);
 const PLAYER = "canvas.player-canvas";
 const TARGETS = { stepRatio: 1.2, stallMs: 50, coldP95Ms: 150, latePct: 1 };
 
@@ -296,16 +297,25 @@ for (const size of [
     // The steps covered START .. START + 60; the cache holds a window around that.
     const visited = (f: number) => f >= START - capacity && f <= START + 60 + capacity;
     const free = Array.from({ length: FRAMES }, (_, f) => f).filter((f) => !visited(f)).length;
-    const jumps = Math.min(20, Math.floor(free / 20));
+    // Random targets at least 20 frames apart fill about half of the free frames at most, so
+    // ask for one per 40 free frames, from a fixed-seed generator (mulberry32), and give up on a
+    // target after many draws rather than loop for ever.
+    const jumps = Math.min(20, Math.floor(free / 40));
     expect(jumps, "the video is long enough for cold jumps").toBeGreaterThanOrEqual(3);
     const targets: number[] = [];
     let seed = 12345;
-    while (targets.length < jumps) {
-      seed = (seed * 1103515245 + 12345) % 2 ** 31;
-      const f = Math.floor((seed / 2 ** 31) * FRAMES);
+    const random = () => {
+      seed = (seed + 0x6d2b79f5) | 0;
+      let r = Math.imul(seed ^ (seed >>> 15), 1 | seed);
+      r = (r + Math.imul(r ^ (r >>> 7), 61 | r)) ^ r;
+      return ((r ^ (r >>> 14)) >>> 0) / 2 ** 32;
+    };
+    for (let draw = 0; targets.length < jumps && draw < 100_000; draw++) {
+      const f = Math.floor(random() * FRAMES);
       if (visited(f) || targets.some((g) => Math.abs(g - f) < 20)) continue;
       targets.push(f);
     }
+    expect(targets.length, "cold-jump targets found").toBe(jumps);
     const coldMs: number[] = [];
     let coldWrong = 0;
     for (const f of targets) {

@@ -7,6 +7,8 @@
  * painted is checked. Without the probe this does nothing.
  */
 
+import { afterPaint } from "./afterPaint";
+
 export interface DrawSample {
   frame: number;
   /** performance.now() when drawn on the canvas. */
@@ -35,13 +37,8 @@ export function playerProbe(): { drawn: (frame: number, canvas: HTMLCanvasElemen
     drawn: (frame, canvas) => {
       const drawnAt = performance.now();
       const seen = target.read ? target.read(canvas) : undefined;
-      requestAnimationFrame(() => {
-        const channel = new MessageChannel();
-        channel.port1.onmessage = () => {
-          target.draws.push({ frame, drawnAt, paintedAt: performance.now(), seen });
-          channel.port1.close();
-        };
-        channel.port2.postMessage(0);
+      afterPaint(() => {
+        target.draws.push({ frame, drawnAt, paintedAt: performance.now(), seen });
       });
     },
   };

@@ -5,6 +5,8 @@
  * the first moment after the next pair was painted. Without the probe this does nothing.
  */
 
+import { afterPaint } from "../canvas/afterPaint";
+
 export interface PerfSample {
   kind: string;
   frame: number;
@@ -45,19 +47,13 @@ export function framePainted(frame: number): void {
   if (!p || !target) return;
   pending = null;
   const drawn = performance.now();
-  requestAnimationFrame(() => {
-    // A message posted from a rAF callback is handled after that frame's paint.
-    const channel = new MessageChannel();
-    channel.port1.onmessage = () => {
-      target.samples.push({
-        kind: p.kind,
-        frame,
-        ms: performance.now() - p.t0,
-        drawnMs: drawn - p.t0,
-        handlerMs: p.handler - p.t0,
-      });
-      channel.port1.close();
-    };
-    channel.port2.postMessage(0);
+  afterPaint(() => {
+    target.samples.push({
+      kind: p.kind,
+      frame,
+      ms: performance.now() - p.t0,
+      drawnMs: drawn - p.t0,
+      handlerMs: p.handler - p.t0,
+    });
   });
 }

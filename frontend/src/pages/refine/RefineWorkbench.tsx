@@ -3,6 +3,7 @@ import { useNavigate } from "react-router";
 import { mediaUrls } from "../../api/endpoints";
 import { errorMessage } from "../../api/errors";
 import { refineApi, type AssistMode, type RefineAssignment } from "../../api/refineApi";
+import { afterPaintLatest } from "../../canvas/afterPaint";
 import { trackColour } from "../../canvas/trackDraw";
 import { HelpOverlay } from "../../components/HelpOverlay";
 import { PlayerCanvas, type PlayerControls } from "../../components/PlayerCanvas";
@@ -71,6 +72,15 @@ export function RefineWorkbench({
     controls.current?.setTracks([{ id: assignment.track_id, colour: trackColour(0), xs, ys, vis, provenance }], assignment.track_id);
   }, [editor, assignment.track_id]);
 
+  const frameAfterPaint = useMemo(
+    () =>
+      afterPaintLatest((t: number) => {
+        startTransition(() => {
+          setFrame(t);
+        });
+      }),
+    [],
+  );
   const go = useCallback(
     (t: number, motion?: { direction: 1 | -1; step: number }) => {
       const c = controls.current;
@@ -78,13 +88,11 @@ export function RefineWorkbench({
       if (c?.isPlaying) c.pause();
       frameRef.current = next;
       // The frame is painted here, in the key's own task; the page around it (counter,
-      // timeline cursor) follows as a transition, after the browser has shown the frame.
+      // timeline cursor) follows once the browser has shown the frame, as a transition.
       c?.show(next, motion ? { ...motion, playing: false } : undefined);
-      startTransition(() => {
-        setFrame(next);
-      });
+      frameAfterPaint(next);
     },
-    [T],
+    [T, frameAfterPaint],
   );
   const step = (delta: number) => {
     go(frameRef.current + delta, { direction: delta < 0 ? -1 : 1, step: Math.abs(delta) });
@@ -208,17 +216,24 @@ export function RefineWorkbench({
   useKeymap(handlers, !help && !conflict);
   useKeymap({ "app:help": () => setHelp(false), "app:close": () => setHelp(false) }, help);
 
+  const shownAfterPaint = useMemo(
+    () =>
+      afterPaintLatest(({ t, playing }: { t: number; playing: boolean }) => {
+        startTransition(() => {
+          setShown(t);
+          if (playing) setFrame(t);
+        });
+      }),
+    [],
+  );
   const onDrawn = useCallback(
     (t: number) => {
       session.markViewed(t);
       const playing = controls.current?.isPlaying ?? false;
       if (playing) frameRef.current = t;
-      startTransition(() => {
-        setShown(t);
-        if (playing) setFrame(t);
-      });
+      shownAfterPaint({ t, playing });
     },
-    [session],
+    [session, shownAfterPaint],
   );
 
   const seek = (t: number) => {
