@@ -485,6 +485,9 @@ _register_export(app)
 from tracklabel.gold.command import register as _register_gold  # noqa: E402
 
 _register_gold(app)
+from tracklabel.render.command import register as _register_render  # noqa: E402
+
+_register_render(app)
 
 if __name__ == "__main__":  # pragma: no cover
     app(prog_name="tracklabel")

@@ -36,7 +36,7 @@ def _write_png(path: Path, image: NDArray[np.uint8]) -> None:
         raise OSError(f"could not write {path}")
 
 
-def _save_npz(path: Path, arrays: dict[str, NDArray[Any]]) -> None:
+def save_npz(path: Path, arrays: dict[str, NDArray[Any]]) -> None:
     """np.savez_compressed at zlib level 1: two thirds of the time, files 3% larger."""
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
         for key, array in arrays.items():
@@ -80,7 +80,7 @@ def write_synthetic(video: SynthVideo, out_dir: Path, name: str = "synth") -> Sy
         "query_points": video.query_points,
         "point_object_ids": video.point_object_ids,
     }
-    _save_npz(paths.npz, arrays)
+    save_npz(paths.npz, arrays)
     meta = {
         "seed": video.seed,
         "generator_version": GENERATOR_VERSION,
