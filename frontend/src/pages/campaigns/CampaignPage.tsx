@@ -207,35 +207,37 @@ function ProgressTables({ progress }: { progress: CampaignProgress }) {
 
       <section className="card c-section" aria-labelledby="videos-title">
         <h2 id="videos-title">Progress per video</h2>
-        <table className="c-table">
-          <thead>
-            <tr>
-              <th scope="col">Video</th>
-              <th scope="col">Tracks done</th>
-              <th scope="col">Slots submitted</th>
-              <th scope="col" className="num">Segments</th>
-              <th scope="col" className="num">Active leases</th>
-            </tr>
-          </thead>
-          <tbody>
-            {progress.videos.map((v) => (
-              <tr key={v.video_id}>
-                <th scope="row">
-                  <Link to={`/videos/${String(v.video_id)}`}>{v.name}</Link>
-                  {v.gold && <span className="c-status c-status-gold"> gold</span>}
-                </th>
-                <td>
-                  <Meter value={v.tracks_done} max={v.tracks} label={`Tracks done in ${v.name}`} />
-                </td>
-                <td>
-                  <Meter value={v.slots_submitted} max={v.slots} label={`Slots submitted in ${v.name}`} />
-                </td>
-                <td className="num">{v.segments}</td>
-                <td className="num">{v.active_leases}</td>
+        <div className="table-scroll">
+          <table className="c-table">
+            <thead>
+              <tr>
+                <th scope="col">Video</th>
+                <th scope="col">Tracks done</th>
+                <th scope="col">Slots submitted</th>
+                <th scope="col" className="num">Segments</th>
+                <th scope="col" className="num">Active leases</th>
               </tr>
-            ))}
-          </tbody>
-        </table>
+            </thead>
+            <tbody>
+              {progress.videos.map((v) => (
+                <tr key={v.video_id}>
+                  <th scope="row">
+                    <Link to={`/videos/${String(v.video_id)}`}>{v.name}</Link>
+                    {v.gold && <span className="c-status c-status-gold"> gold</span>}
+                  </th>
+                  <td>
+                    <Meter value={v.tracks_done} max={v.tracks} label={`Tracks done in ${v.name}`} />
+                  </td>
+                  <td>
+                    <Meter value={v.slots_submitted} max={v.slots} label={`Slots submitted in ${v.name}`} />
+                  </td>
+                  <td className="num">{v.segments}</td>
+                  <td className="num">{v.active_leases}</td>
+                </tr>
+              ))}
+            </tbody>
+          </table>
+        </div>
       </section>
 
       <section className="card c-section" aria-labelledby="workers-title">
@@ -243,36 +245,38 @@ function ProgressTables({ progress }: { progress: CampaignProgress }) {
         {progress.workers.length === 0 ? (
           <p className="muted">Nobody has started yet.</p>
         ) : (
-          <table className="c-table">
-            <thead>
-              <tr>
-                <th scope="col">Worker</th>
-                <th scope="col">Platform</th>
-                <th scope="col" className="num">Answers</th>
-                <th scope="col" className="num">Segments submitted</th>
-                <th scope="col" className="num">Active leases</th>
-                <th scope="col" className="num">Time working</th>
-                <th scope="col" className="num">Median per answer</th>
-                <th scope="col" className="num">Gold: within 2 px</th>
-                <th scope="col" className="num">Gold: mean error</th>
-              </tr>
-            </thead>
-            <tbody>
-              {progress.workers.map((w) => (
-                <tr key={w.user_id}>
-                  <th scope="row">{w.display_name}</th>
-                  <td>{w.platform ? `${w.platform}${w.external_id ? ` · ${w.external_id}` : ""}` : "personal link"}</td>
-                  <td className="num">{w.answers}</td>
-                  <td className="num">{w.segments_submitted}</td>
-                  <td className="num">{w.active_leases}</td>
-                  <td className="num">{formatDuration(w.seconds_working)}</td>
-                  <td className="num">{w.median_seconds_per_answer === null ? "—" : `${w.median_seconds_per_answer.toFixed(1)} s`}</td>
-                  <td className="num">{w.gold_within_2 === null ? "—" : `${w.gold_within_2.toFixed(1)} %`}</td>
-                  <td className="num">{w.gold_mean_error === null ? "—" : `${w.gold_mean_error.toFixed(2)} px`}</td>
+          <div className="table-scroll">
+            <table className="c-table">
+              <thead>
+                <tr>
+                  <th scope="col">Worker</th>
+                  <th scope="col">Platform</th>
+                  <th scope="col" className="num">Answers</th>
+                  <th scope="col" className="num">Segments submitted</th>
+                  <th scope="col" className="num">Active leases</th>
+                  <th scope="col" className="num">Time working</th>
+                  <th scope="col" className="num">Median per answer</th>
+                  <th scope="col" className="num">Gold: within 2 px</th>
+                  <th scope="col" className="num">Gold: mean error</th>
                 </tr>
-              ))}
-            </tbody>
-          </table>
+              </thead>
+              <tbody>
+                {progress.workers.map((w) => (
+                  <tr key={w.user_id}>
+                    <th scope="row">{w.display_name}</th>
+                    <td>{w.platform ? `${w.platform}${w.external_id ? ` · ${w.external_id}` : ""}` : "personal link"}</td>
+                    <td className="num">{w.answers}</td>
+                    <td className="num">{w.segments_submitted}</td>
+                    <td className="num">{w.active_leases}</td>
+                    <td className="num">{formatDuration(w.seconds_working)}</td>
+                    <td className="num">{w.median_seconds_per_answer === null ? "—" : `${w.median_seconds_per_answer.toFixed(1)} s`}</td>
+                    <td className="num">{w.gold_within_2 === null ? "—" : `${w.gold_within_2.toFixed(1)} %`}</td>
+                    <td className="num">{w.gold_mean_error === null ? "—" : `${w.gold_mean_error.toFixed(2)} px`}</td>
+                  </tr>
+                ))}
+              </tbody>
+            </table>
+          </div>
         )}
       </section>
     </>

@@ -38,28 +38,30 @@ export function OverviewTable({ stats }: Props) {
   ];
   return (
     <Section title="Overview" table="Table 1">
-      <table className="stats-table" aria-label="Dataset statistics (Table 1)">
-        <thead>
-          <tr>
-            <th scope="col">Dataset</th>
-            {cols.map((c) => (
-              <th key={c.key} scope="col" className="num">
-                <InfoTip text={c.def}>{c.label}</InfoTip>
-              </th>
-            ))}
-          </tr>
-        </thead>
-        <tbody>
-          <tr>
-            <th scope="row">{stats.dataset.name}</th>
-            {cols.map((c) => (
-              <td key={c.key} className="num" data-stat={c.key}>
-                {c.value}
-              </td>
-            ))}
-          </tr>
-        </tbody>
-      </table>
+      <div className="table-scroll">
+        <table className="stats-table" aria-label="Dataset statistics (Table 1)">
+          <thead>
+            <tr>
+              <th scope="col">Dataset</th>
+              {cols.map((c) => (
+                <th key={c.key} scope="col" className="num">
+                  <InfoTip text={c.def}>{c.label}</InfoTip>
+                </th>
+              ))}
+            </tr>
+          </thead>
+          <tbody>
+            <tr>
+              <th scope="row">{stats.dataset.name}</th>
+              {cols.map((c) => (
+                <td key={c.key} className="num" data-stat={c.key}>
+                  {c.value}
+                </td>
+              ))}
+            </tr>
+          </tbody>
+        </table>
+      </div>
       {o.objects_source && (
         <p className="muted small">Objects per video from {o.objects_source.replace(/_/g, " ").replace("+", " and ")}.</p>
       )}
