@@ -1,3 +1,4 @@
+import { readFileSync } from "node:fs";
 import { expect, test, type Page } from "@playwright/test";
 import { uniqueName } from "../helpers/api";
 import { bringIntoView, clickVideoPoint, createPhase1Fixture, shown, videoToClient, type Click } from "../helpers/phase1";
@@ -223,11 +224,16 @@ test("an admin starts a campaign from the campaigns page, pauses and resumes it,
   await form.getByLabel("Name").fill(name);
   await form.getByRole("group", { name: fx.datasetName }).getByRole("checkbox", { name: /^clip/ }).check();
   await form.getByLabel("Frames per segment").fill("6");
+  const rules = form.getByRole("group", { name: "Crowd rules" });
+  await rules.getByLabel("Minimum seconds per frame").fill("1.5");
+  await rules.getByLabel("First answer within (minutes)").fill("2");
+  await rules.getByRole("checkbox", { name: /Require the platform's assignment/ }).check();
   await form.getByRole("button", { name: "Create campaign (1 video)" }).click();
   await expect(page).toHaveURL(/\/campaigns\/\d+$/);
   const campaignId = Number(new URL(page.url()).pathname.split("/").pop());
   await expect(page.getByRole("heading", { name })).toBeVisible();
   await expect(page.getByRole("status").filter({ hasText: "Campaign created" })).toHaveText(/2 segments over 1 track/);
+  await expect(page.getByText(/first answer within 2 min · gold 0% · at least 1\.5 s per frame · platform ids required/)).toBeVisible();
   const campaignLink = await page.getByLabel("Campaign link").inputValue();
   expect(campaignLink).toMatch(/\/c\/[^/]+$/);
 
@@ -236,7 +242,8 @@ test("an admin starts a campaign from the campaigns page, pauses and resumes it,
   await expect(page.getByRole("button", { name: "Resume campaign" })).toBeVisible();
   const worker = await browser.newContext({ baseURL });
   const w = await worker.newPage();
-  await w.goto(`${new URL(campaignLink).pathname}?PROLIFIC_PID=e2e-${Date.now().toString(36)}`);
+  const prolific = `PROLIFIC_PID=e2e-${Date.now().toString(36)}&SESSION_ID=${uniqueName("session")}&STUDY_ID=e2e-study`;
+  await w.goto(`${new URL(campaignLink).pathname}?${prolific}`);
   await expect(w.getByRole("heading", { name: "This campaign is paused" })).toBeVisible();
   await page.getByRole("button", { name: "Resume campaign" }).click();
   await expect(page.getByRole("button", { name: "Pause campaign" })).toBeVisible();
@@ -262,6 +269,13 @@ test("an admin starts a campaign from the campaigns page, pauses and resumes it,
   await page.reload();
   await expect(page.getByRole("row", { name: /Grace/ })).toBeVisible();
   await expect(page.getByRole("row", { name: /clip/ }).getByRole("cell").last(), "active leases").toHaveText("2");
+  // The payment sheet: one row per entry, the platform's ids under their own column names.
   const [download] = await Promise.all([page.waitForEvent("download"), page.getByRole("link", { name: /payment sheet/ }).click()]);
-  expect(download.suggestedFilename()).toBe(`campaign-${campaignId}-workers.csv`);
+  expect(download.suggestedFilename()).toBe(`campaign-${campaignId}-payments.csv`);
+  const lines = readFileSync(await download.path(), "utf8").trim().split(/\r?\n/);
+  expect(lines[0]).toMatch(/^AssignmentId,HITId,WorkerId,PROLIFIC_PID,SESSION_ID,STUDY_ID,platform,/);
+  expect(lines[0]).toMatch(/,flags,Approve,Reject$/);
+  expect(lines.slice(1).map((l) => l.split(",")[6]).sort()).toEqual(["link", "prolific"]);
+  const [turk] = await Promise.all([page.waitForEvent("download"), page.getByRole("link", { name: "MTurk approval file" }).click()]);
+  expect(turk.suggestedFilename()).toBe(`campaign-${campaignId}-payments-mturk.csv`);
 });

@@ -4,28 +4,17 @@ from __future__ import annotations
 
 import datetime as dt
 import uuid
-from pathlib import Path
 
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 from sqlalchemy import func, select, update
 
-from tests import factories
+from tests.phase1.conftest import T
 from tracklabel.auth.models import User
 from tracklabel.db import Database, utcnow
-from tracklabel.media.storage import MediaStore
 from tracklabel.tasks.models import Lease, Phase1Answer
 from tracklabel.tracks.models import Track, TrackRevision
-
-T = 8
-
-
-@pytest.fixture
-def video_with_tracks(db: Database, store: MediaStore, tmp_path: Path) -> tuple[int, list[int]]:
-    vid, _v, _p = factories.synth_video(db, store, tmp_path, frames=T)
-    tracks = factories.manual_queries(db, store, vid, [(0, 50.5, 60.5), (3, 100.5, 80.5)])
-    return vid, tracks
 
 
 def make_campaign(admin: TestClient, video_id: int, **kw) -> dict:  # type: ignore[no-untyped-def, type-arg]

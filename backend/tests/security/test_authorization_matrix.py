@@ -535,6 +535,9 @@ TABLE: dict[str, Row] = {
     "GET /api/campaigns/{campaign_id}/workers.csv": Row(
         "/api/campaigns/{campaign_a}/workers.csv", admin_only()
     ),
+    "GET /api/campaigns/{campaign_id}/payments.csv": Row(
+        "/api/campaigns/{campaign_a}/payments.csv", admin_only()
+    ),
     "POST /api/campaigns/{campaign_id}/workers": Row(
         "/api/campaigns/{campaign_a}/workers",
         admin_only(201),

@@ -15,7 +15,7 @@ from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import WorkerIn, WorkerOut
 from tracklabel.auth import service as auth_service
 from tracklabel.gold import repository as gold_repository
-from tracklabel.phase1 import campaigns, entries, progress, repository
+from tracklabel.phase1 import campaigns, entries, payments, progress, repository
 from tracklabel.tasks.models import Campaign
 
 router = APIRouter(prefix="/api/campaigns", tags=["campaigns"], route_class=TransactionalRoute)
@@ -218,6 +218,32 @@ def workers_csv(campaign_id: Id, _admin: AdminUser, session: SessionDep) -> Resp
     c = campaigns.get_campaign(session, campaign_id)
     body = progress.workers_csv(progress.campaign_progress(session, c))
     filename = f"campaign-{c.id}-workers.csv"
+    return Response(
+        body,
+        media_type="text/csv",
+        headers={"Content-Disposition": f'attachment; filename="{filename}"'},
+    )
+
+
+@router.get(
+    "/{campaign_id}/payments.csv",
+    response_class=Response,
+    responses={200: {"content": {"text/csv": {}}}},
+)
+def payments_csv(
+    campaign_id: Id,
+    _admin: AdminUser,
+    session: SessionDep,
+    platform: Annotated[
+        Literal["mturk", "prolific", "link"] | None,
+        Query(description="only this platform's entries (mturk: the file for MTurk's upload)"),
+    ] = None,
+) -> Response:
+    """One row per entry (platform assignment) with the platform's ids, the work, the checks
+    it fails, and Approve ("x") for submitted work without a flag (phase1.payments)."""
+    c = campaigns.get_campaign(session, campaign_id)
+    body = payments.payment_sheet(session, c, platform)
+    filename = f"campaign-{c.id}-payments{'-' + platform if platform else ''}.csv"
     return Response(
         body,
         media_type="text/csv",

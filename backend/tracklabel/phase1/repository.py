@@ -448,3 +448,14 @@ def nth_newest_entry_from(
         .offset(n - 1)
         .limit(1)
     )
+
+
+def campaign_entries(session: Session, campaign_id: int) -> list[tuple[CampaignEntry, User]]:
+    """Every entry into the campaign with its person, oldest first (the payment sheet)."""
+    rows = session.execute(
+        select(CampaignEntry, User)
+        .join(User, User.id == CampaignEntry.user_id)
+        .where(CampaignEntry.campaign_id == campaign_id)
+        .order_by(CampaignEntry.id)
+    )
+    return [(entry, user) for entry, user in rows]

@@ -13,6 +13,12 @@ export interface Campaign {
   gold_share: number;
   completion_code: string;
   redirect_url: string | null;
+  /** Entry needs MTurk's assignmentId and hitId, or Prolific's SESSION_ID and STUDY_ID. */
+  require_platform_ids: boolean;
+  /** A new lease lasts this long (at most lease_seconds) until its first saved answer. */
+  first_answer_seconds: number;
+  /** Faster than this per frame (median) is flagged in the payment sheet; 0 = no check. */
+  min_seconds_per_frame: number;
   /** "active", "paused" or "closed". */
   status: string;
   created_at: string;
@@ -44,6 +50,9 @@ export interface CampaignCreate {
   gold_video_ids?: number[];
   completion_code?: string;
   redirect_url?: string;
+  require_platform_ids?: boolean;
+  first_answer_seconds?: number;
+  min_seconds_per_frame?: number;
 }
 
 export interface VideoProgress {
@@ -108,6 +117,11 @@ export const campaignsApi = {
     }),
 };
 
+export type PaymentPlatform = "mturk" | "prolific";
+
 export const campaignUrls = {
   workersCsv: (id: number | string) => `/api/campaigns/${enc(id)}/workers.csv`,
+  /** One row per platform assignment (phase1/payments.py); `platform`: only its rows. */
+  paymentsCsv: (id: number | string, platform?: PaymentPlatform) =>
+    `/api/campaigns/${enc(id)}/payments.csv${platform ? `?platform=${platform}` : ""}`,
 };

@@ -49,8 +49,10 @@ function CampaignView({ campaign: c }: { campaign: Campaign }) {
           </h1>
           <p className="muted small">
             {c.video_ids.length} {c.video_ids.length === 1 ? "video" : "videos"} · segments: {segmentLabel(c.segment_length)} · k ={" "}
-            {c.redundancy} · lease {formatDuration(c.lease_seconds)} · gold {Math.round(c.gold_share * 100)}% · created{" "}
-            {formatDate(c.created_at)}
+            {c.redundancy} · lease {formatDuration(c.lease_seconds)} · first answer within{" "}
+            {formatDuration(Math.min(c.first_answer_seconds, c.lease_seconds))} · gold {Math.round(c.gold_share * 100)}%
+            {c.min_seconds_per_frame > 0 ? ` · at least ${String(c.min_seconds_per_frame)} s per frame` : ""}
+            {c.require_platform_ids ? " · platform ids required" : ""} · created {formatDate(c.created_at)}
           </p>
         </div>
         <div className="c-actions">
@@ -59,9 +61,6 @@ function CampaignView({ campaign: c }: { campaign: Campaign }) {
               Gold quality
             </Link>
           )}
-          <a className="button" href={campaignUrls.workersCsv(c.id)} download>
-            Download payment sheet (CSV)
-          </a>
           {!closed && (
             <button
               type="button"
@@ -132,10 +131,44 @@ function CampaignView({ campaign: c }: { campaign: Campaign }) {
         <PersonalLinkForm campaignId={c.id} />
       </section>
 
+      <PaymentsCard campaign={c} />
+
       {progress.isPending && <Spinner label="Loading progress" />}
       {progress.isError && <ErrorNotice error={progress.error} />}
       {progress.data && <ProgressTables progress={progress.data} />}
     </div>
+  );
+}
+
+/** The payment sheet's downloads, and what its Approve column means. */
+function PaymentsCard({ campaign: c }: { campaign: Campaign }) {
+  return (
+    <section className="card c-links c-payments" aria-labelledby="payments-title">
+      <h2 id="payments-title">Payments</h2>
+      <div className="c-downloads">
+        <a className="button button-primary" href={campaignUrls.paymentsCsv(c.id)} download>
+          Download payment sheet (CSV)
+        </a>
+        <a className="button" href={campaignUrls.paymentsCsv(c.id, "mturk")} download>
+          MTurk approval file
+        </a>
+        <a className="button" href={campaignUrls.paymentsCsv(c.id, "prolific")} download>
+          Prolific rows
+        </a>
+        <a className="button button-quiet" href={campaignUrls.workersCsv(c.id)} download>
+          Work per person (CSV)
+        </a>
+      </div>
+      <p className="muted small">
+        One row per platform assignment: MTurk&apos;s <code>AssignmentId</code>, <code>HITId</code>, <code>WorkerId</code> or
+        Prolific&apos;s <code>PROLIFIC_PID</code>, <code>SESSION_ID</code>, <code>STUDY_ID</code>, the completion code shown, the
+        answers and the time. <code>Approve</code> has an <code>x</code> for submitted work that passes the checks
+        {c.min_seconds_per_frame > 0 ? ` (at least ${String(c.min_seconds_per_frame)} s per frame` : " (no minimum time per frame is set"}
+        {c.gold_video_ids.length > 0 ? "; half the gold frames within 16 px)" : ")"}; flagged rows say why in{" "}
+        <code>flags</code> and are left for you: put a reason in <code>Reject</code> or an <code>x</code> in{" "}
+        <code>Approve</code>, then upload the file to MTurk&apos;s batch results (&ldquo;Upload CSV&rdquo;).
+      </p>
+    </section>
   );
 }
 

@@ -25,6 +25,9 @@ export function NewCampaignForm() {
   const [goldPercent, setGoldPercent] = useState("0");
   const [code, setCode] = useState("");
   const [redirect, setRedirect] = useState("");
+  const [requireIds, setRequireIds] = useState(false);
+  const [firstAnswerMinutes, setFirstAnswerMinutes] = useState("5");
+  const [minSecondsPerFrame, setMinSecondsPerFrame] = useState("0");
 
   const goldDatasets = new Set((gold.data ?? []).map((g) => g.dataset_id));
 
@@ -50,6 +53,9 @@ export function NewCampaignForm() {
       gold_video_ids: [...goldIds],
       ...(code.trim() ? { completion_code: code.trim() } : {}),
       ...(redirect.trim() ? { redirect_url: redirect.trim() } : {}),
+      require_platform_ids: requireIds,
+      first_answer_seconds: Math.round(Number(firstAnswerMinutes) * 60),
+      min_seconds_per_frame: Number(minSecondsPerFrame),
     };
     create.mutate(body, {
       onSuccess: (c) =>
@@ -133,6 +139,47 @@ export function NewCampaignForm() {
           </div>
         </fieldset>
       )}
+      <fieldset className="c-crowd-rules">
+        <legend className="field-label">Crowd rules</legend>
+        <div className="c-form-grid">
+          <label className="field">
+            <span>First answer within (minutes)</span>
+            <input
+              type="number"
+              min={0.5}
+              max={10080}
+              step="any"
+              value={firstAnswerMinutes}
+              onChange={(e) => setFirstAnswerMinutes(e.target.value)}
+              required
+            />
+            <span className="c-hint">a segment nobody starts on returns to the queue</span>
+          </label>
+          <label className="field">
+            <span>Minimum seconds per frame</span>
+            <input
+              type="number"
+              min={0}
+              max={3600}
+              step="any"
+              value={minSecondsPerFrame}
+              onChange={(e) => setMinSecondsPerFrame(e.target.value)}
+              required
+            />
+            <span className="c-hint">faster workers are flagged in the payment sheet; 0 = no check</span>
+          </label>
+        </div>
+        <div className="field field-check">
+          <label>
+            <input type="checkbox" checked={requireIds} onChange={(e) => setRequireIds(e.target.checked)} />
+            Require the platform&apos;s assignment and HIT / study ids
+          </label>
+          <span className="c-hint">
+            MTurk&apos;s assignmentId and hitId, or Prolific&apos;s SESSION_ID and STUDY_ID: a link opened without them is
+            refused, and every payment row names its assignment
+          </span>
+        </div>
+      </fieldset>
       <label className="field">
         <span>Completion code (optional)</span>
         <input value={code} onChange={(e) => setCode(e.target.value)} maxLength={64} placeholder="generated when empty" />
