@@ -224,7 +224,7 @@ def test_tracks_from_an_exact_depth_map_agree_with_the_oracle(tmp_path: Path) ->
     assert (tracks.visible[expect.sure] == expect.visible[expect.sure]).all()
     assert 0.15 < tracks.visible.mean() < 0.85  # something seen, something hidden
 
-    blank = np.zeros((FRAMES, 80, 96), np.int32)
+    blank = np.zeros((FRAMES, 80, 96), np.uint8)
     rendered = Rendered(np.zeros((FRAMES, 80, 96, 3), np.uint8), depth.astype(np.float32), blank)
     arrays = kubric_arrays(scene, points, rendered)
     seen = tracks.visible.any(axis=1)
@@ -270,6 +270,7 @@ def test_without_bpy_the_command_says_what_to_install(tmp_path: Path) -> None:
         (["--size", "big"], "--size must look like 256x256"),
         (["--frames", "1"], "frames must be 2..240"),
         (["--objects", "9"], "objects must be 2..8"),
+        (["--seed", "-1"], "seed must be 0..2^63-1"),
         (["--samples", "0"], "--samples must be 1..4096"),
     ],
 )
@@ -450,6 +451,48 @@ def test_blender_draws_the_anchor_where_the_hand_projection_puts_it(render: Rend
         assert (hand != drawn).sum() <= 2, (k, int((hand != drawn).sum()), int(hand.sum()))
         checked.append(k)
     assert len(checked) >= 3, checked
+
+
+def test_every_rendered_track_agrees_with_the_oracle(render: Render) -> None:
+    """Each track is the hand projection of one of the scene's surface points (1e-3 px, every
+    frame), and its visibility is the oracle's wherever the oracle is sure."""
+    scene = render.scene
+    points = surface_points(scene)
+    worlds = []
+    for k in range(FRAMES):
+        world = points.local.copy()
+        normals = points.normals.copy()
+        for cube in scene.cubes:
+            sel = points.object_ids == cube.id
+            rotation, centre = oracle.pose(cube, k / scene.fps)
+            world[sel] = centre + (cube.half * points.local[sel]) @ rotation.T
+            normals[sel] = points.normals[sel] @ rotation.T
+        worlds.append((world, normals))
+    hand = np.array(
+        [[oracle.project(scene, k, p)[:2] for k in range(FRAMES)] for p in worlds[0][0]]
+    )
+    hand = np.array(
+        [
+            [oracle.project(scene, k, worlds[k][0][i])[:2] for k in range(FRAMES)]
+            for i in range(len(points.object_ids))
+        ]
+    )
+    target = render.arrays["target_points"]
+    error = np.abs(target[:, None] - hand[None]).max(axis=(2, 3))  # [rows, points]
+    match = error.argmin(axis=1)
+    assert error[np.arange(len(target)), match].max() <= 1e-3
+    assert len(set(match.tolist())) == len(target)  # one point each
+    assert (render.arrays["point_object_ids"] == points.object_ids[match]).all()
+    expect = oracle_visibility(
+        scene,
+        [w[0][match] for w in worlds],
+        points.object_ids[match],
+        [w[1][match] for w in worlds],
+    )
+    visible = ~render.arrays["occluded"]
+    assert expect.sure.mean() > 0.6
+    wrong = np.argwhere(expect.sure & (visible != expect.visible))
+    assert len(wrong) == 0, wrong[:10]
 
 
 def test_rendered_scene_imports_as_gold(render: Render, cli_env: None, db: Database) -> None:

@@ -253,7 +253,7 @@ def render(
     shape = (scene.num_frames, scene.height, scene.width)
     rgb = np.empty((*shape, 3), np.uint8)
     depth = np.empty(shape, np.float32)
-    index = np.empty(shape, np.int32)
+    index = np.empty(shape, np.uint8)
     with tempfile.TemporaryDirectory(prefix="tracklabel-render-") as tmp:
         log = Path(tmp) / "blender.log"
         try:
@@ -271,7 +271,7 @@ def render(
                     data = Path(tmp) / f"{k}-passes.exr"
                     _rgb, z, ob = _still(bpy, openexr, bs, data, 1, DEPTH_FILTER_WIDTH_PX)
                     depth[k] = z
-                    index[k] = np.rint(ob).astype(np.int32)
+                    index[k] = np.rint(ob).astype(np.uint8)
                     if progress is not None:
                         progress(k + 1, scene.num_frames)
                 render_s = time.perf_counter() - started

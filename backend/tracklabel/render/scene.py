@@ -199,7 +199,11 @@ def facing_face(scene: Scene, object_id: int, frame: int) -> tuple[FloatArray, F
     return best, best
 
 
-def validate(num_frames: int, width: int, height: int, num_objects: int, fps: float) -> None:
+def validate(
+    seed: int, num_frames: int, width: int, height: int, num_objects: int, fps: float
+) -> None:
+    if not 0 <= seed < 2**63:
+        raise ValueError(f"seed must be 0..2^63-1, got {seed}")
     if not MIN_FRAMES <= num_frames <= MAX_FRAMES:
         raise ValueError(f"frames must be {MIN_FRAMES}..{MAX_FRAMES}, got {num_frames}")
     if not (MIN_SIDE <= width <= MAX_SIDE and MIN_SIDE <= height <= MAX_SIDE):
@@ -369,7 +373,7 @@ def make_scene(
     seed: int, num_frames: int, width: int, height: int, num_objects: int = 4, fps: float = 12.0
 ) -> Scene:
     """The scene of ``seed``: the same arguments give the same scene, everywhere."""
-    validate(num_frames, width, height, num_objects, fps)
+    validate(seed, num_frames, width, height, num_objects, fps)
     rng = np.random.default_rng([seed, 0])
     colours = _colours(rng, num_objects)
     for _ in range(_TRIES):

@@ -42,7 +42,7 @@ class Rendered:
 
     rgb: NDArray[np.uint8]  # [T, H, W, 3] sRGB, antialiased
     depth: NDArray[np.float32]  # [T, H, W] planar depth (m) at the pixel centre; the sky is far
-    object_index: NDArray[np.int32]  # [T, H, W] cube id at the pixel centre, 0: floor and sky
+    object_index: NDArray[np.uint8]  # [T, H, W] cube id at the pixel centre, 0: floor and sky
 
 
 @dataclass(frozen=True)
@@ -124,5 +124,5 @@ def kubric_arrays(
         "occluded": ~visible,
         "query_points": query.astype(np.float32),
         "point_object_ids": points.object_ids[seen].astype(np.int32),
-        "segmentations": rendered.object_index.astype(np.uint8),
+        "segmentations": rendered.object_index,
     }
