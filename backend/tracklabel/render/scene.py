@@ -188,15 +188,14 @@ class Scene:
         return pos, nrm
 
 
-def facing_face(scene: Scene, object_id: int, frame: int) -> tuple[FloatArray, FloatArray]:
-    """(local centre, local normal) of the side face of a cube that looks most directly at the
-    camera at ``frame``."""
+def facing_face(scene: Scene, object_id: int, frame: int) -> FloatArray:
+    """The local normal of the side face of a cube that looks most directly at the camera at
+    ``frame``; on the cube [-1, 1]^3 it is also the face's centre."""
     cube = scene.cube(object_id)
     rotation, centre = cube.pose(scene.time(frame))
     to_camera = scene.camera(frame).position - centre
     sides = [np.array(v, float) for v in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0))]
-    best = max(sides, key=lambda n: float((rotation @ n) @ to_camera))
-    return best, best
+    return max(sides, key=lambda n: float((rotation @ n) @ to_camera))
 
 
 def validate(
@@ -314,7 +313,7 @@ def _slider(
 def _hides_anchor(scene: Scene) -> bool:
     """The slider's box covers the anchor's facing face centre, by 15 cm, at the crossing."""
     k = scene.crossing_frame
-    local, _n = facing_face(scene, ANCHOR, k)
+    local = facing_face(scene, ANCHOR, k)
     points = SurfacePoints(np.array([ANCHOR]), local[None, :], local[None, :])
     target = scene.world_points(points, k)[0][0]
     slider = scene.cube(SLIDER)
