@@ -302,15 +302,19 @@ class Render:
     log: str
 
 
+# Marked, not skipped from the fixture: without bpy these tests set nothing up (no database).
+needs_blender = pytest.mark.skipif(
+    _render_python() is None,
+    reason="bpy is not installed here: set TRACKLABEL_RENDER_PYTHON to a Python 3.11 with "
+    "`pip install 'tracklabel[render]'` (bpy 5.0 pins numpy 1.26: give it its own venv) "
+    "to run the Blender render tests",
+)
+
+
 @pytest.fixture(scope="module")
 def render(tmp_path_factory: pytest.TempPathFactory) -> Render:
     python = _render_python()
-    if python is None:
-        pytest.skip(
-            "bpy is not installed here: set TRACKLABEL_RENDER_PYTHON to a Python 3.11 with "
-            "`pip install 'tracklabel[render]'` (bpy 5.0 pins numpy 1.26: give it its own venv) "
-            "to run the Blender render tests"
-        )
+    assert python is not None
     out = tmp_path_factory.mktemp("render") / "scene.npz"
     backend = Path(tracklabel.__file__).resolve().parents[1]
     env = {**os.environ, "PYTHONPATH": str(backend)}
@@ -355,6 +359,7 @@ def _anchor_row(r: Render) -> tuple[int, list[tuple[float, float, float]]]:
     return row, hand
 
 
+@needs_blender
 def test_anchor_face_track_is_the_hand_projection_and_is_hidden_by_the_slider(
     render: Render,
 ) -> None:
@@ -425,6 +430,7 @@ def _corners(scene: Scene, cube_id: int, k: int) -> np.ndarray:
     return np.array([oracle.project(scene, k, centre + rotation @ (cube.half * s)) for s in signs])
 
 
+@needs_blender
 def test_blender_draws_the_anchor_where_the_hand_projection_puts_it(render: Render) -> None:
     """Cycles' camera is the hand camera: in every frame where no nearer cube comes near it on
     screen, the anchor's silhouette in the object-index pass (sampled at pixel centres) is the
@@ -453,6 +459,7 @@ def test_blender_draws_the_anchor_where_the_hand_projection_puts_it(render: Rend
     assert len(checked) >= 3, checked
 
 
+@needs_blender
 def test_every_rendered_track_agrees_with_the_oracle(render: Render) -> None:
     """Each track is the hand projection of one of the scene's surface points (1e-3 px, every
     frame), and its visibility is the oracle's wherever the oracle is sure."""
@@ -495,6 +502,7 @@ def test_every_rendered_track_agrees_with_the_oracle(render: Render) -> None:
     assert len(wrong) == 0, wrong[:10]
 
 
+@needs_blender
 def test_rendered_scene_imports_as_gold(render: Render, cli_env: None, db: Database) -> None:
     result = CliRunner().invoke(
         cli.app, ["import-kubric", str(render.path), "--dataset", "rendered"]
