@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from pathlib import Path
 
+import argon2
 import pytest
 from fastapi.testclient import TestClient
 from sqlalchemy import text
@@ -12,6 +13,7 @@ from sqlalchemy import text
 from tests import dbutil
 from tracklabel import logs, migrate
 from tracklabel.api.app import create_app
+from tracklabel.auth import passwords
 from tracklabel.auth import service as auth_service
 from tracklabel.auth.models import Role
 from tracklabel.db import Base, Database
@@ -35,6 +37,10 @@ def pytest_configure(config: pytest.Config) -> None:
     # The apps the tests make log in the tests' own thread, so each line is captured with
     # the test that logged it.
     logs.configure("json", background=False)
+    # Still argon2id, at its cheapest cost (m=8 KiB, t=1): hashing at the production cost takes
+    # ~0.1-0.2 s, twice per signed-in test. The production parameters are tests/api/test_auth's
+    # subject, in servers started as users start them (tests/ops), and in e2e.
+    passwords.use_parameters(argon2.profiles.CHEAPEST)
 
 
 @pytest.fixture(scope="session")

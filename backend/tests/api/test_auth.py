@@ -139,3 +139,22 @@ def test_an_unexpected_error_is_json_500(
         "error": "internal_error",
         "detail": f"something went wrong on the server; it was logged (request {rid})",
     }
+
+
+def test_production_hashes_use_argon2s_default_cost() -> None:
+    """The suite hashes at argon2's cheapest cost (conftest); the app itself, in a process of
+    its own, hashes at RFC 9106's low-memory profile (64 MiB, 3 passes, 4 lanes)."""
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from tracklabel.auth import passwords; print(passwords.hash_password('pw-pw-pw-pw'))",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert done.stdout.startswith("$argon2id$v=19$m=65536,t=3,p=4$"), done.stdout
