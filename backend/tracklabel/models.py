@@ -2,7 +2,7 @@
 
 from tracklabel.auth.models import AuthSession, Role, User
 from tracklabel.db import Base
-from tracklabel.gold.models import GoldTrack, GoldVideo
+from tracklabel.gold.models import GoldTrack, GoldVideo, Screening
 from tracklabel.media.models import Dataset, ObjectFrameStat, Video, VideoObject
 from tracklabel.refine.models import RefineQueue, RefineView, ReviewEvent
 from tracklabel.tasks.models import Campaign, CampaignVideo, Lease, Phase1Answer, Task
@@ -25,6 +25,7 @@ __all__ = [
     "ReviewEvent",
     "Role",
     "SamplingRun",
+    "Screening",
     "Task",
     "Track",
     "TrackRevision",

@@ -57,6 +57,9 @@ class Settings(BaseSettings):
     # Who may show the crowd workers' pages in a frame (MTurk shows an external HIT in one);
     # every other page may not be framed at all. Space-separated CSP sources.
     crowd_frame_ancestors: str = "https://worker.mturk.com https://workersandbox.mturk.com"
+    # A candidate refiner's screening passes at this share of visible gold points within 2 px
+    # (gold.screening; TAP-Vid's pipeline reached 80 %). Each screening may set its own.
+    screening_threshold: float = Field(default=0.8, gt=0, le=1)
     # The server's log lines: one JSON object each (for log shippers), or plain text.
     log_format: Literal["json", "text"] = "json"
     # Threads for blocking request work. FastAPI also needs one to serialise a sync route's

@@ -22,6 +22,7 @@ const queue = () => import("./pages/refine/QueuePage").then((m) => ({ Component:
 const review = () => import("./pages/review/VideoReviewPage").then((m) => ({ Component: m.VideoReviewPage }));
 const stats = () => import("./pages/dataset/StatsPage").then((m) => ({ Component: m.StatsPage }));
 const goldVideos = () => import("./pages/gold/GoldPage").then((m) => ({ Component: m.GoldPage }));
+const screenings = () => import("./pages/gold/ScreeningsPage").then((m) => ({ Component: m.ScreeningsPage }));
 const campaignQuality = () => import("./pages/gold/QualityRoutes").then((m) => ({ Component: m.CampaignQuality }));
 const datasetQuality = () => import("./pages/gold/QualityRoutes").then((m) => ({ Component: m.DatasetQuality }));
 
@@ -48,6 +49,7 @@ export const routes = [
       { path: "datasets/:datasetId", lazy: dataset },
       { path: "datasets/:datasetId/stats", lazy: stats },
       { path: "gold", lazy: goldVideos },
+      { path: "gold/screenings", lazy: screenings },
       { path: "campaigns/:campaignId/quality", lazy: campaignQuality },
       { path: "datasets/:datasetId/quality", lazy: datasetQuality },
       { path: "accounts", lazy: accounts },

@@ -74,7 +74,8 @@ def test_logout_ends_the_session(client: TestClient, admin: int) -> None:
 
 def test_roles_are_checked(client: TestClient, admin: int, refiner: int) -> None:
     login(client, "refiner", REFINER_PASSWORD)
-    assert client.get("/api/datasets").status_code == 200
+    assert client.get("/api/refine/home").status_code == 200
+    assert client.get("/api/datasets").status_code == 403
     r = client.post("/api/datasets", json={"name": "x"})
     assert r.status_code == 403 and "admin role" in r.json()["detail"]
     assert client.post("/api/workers", json={"display_name": "w"}).status_code == 403

@@ -180,8 +180,11 @@ def test_only_admins_manage(
     client: TestClient, admin: int, refiner: int, db: Database, store: MediaStore, tmp_path: Path
 ) -> None:
     vid = _video(db, store, tmp_path, "a")
+    with db.session() as s:
+        video = s.get(Video, vid)
+        assert video is not None
+        ds = video.dataset_id
     login(client, "refiner", REFINER_PASSWORD)
-    ds = client.get(f"/api/videos/{vid}").json()["dataset_id"]
     for method, url, body in [
         ("PATCH", f"/api/datasets/{ds}", {"name": "x"}),
         ("DELETE", f"/api/datasets/{ds}", None),

@@ -52,13 +52,13 @@ def test_disabling_an_account_ends_its_sessions_at_once(
     with TestClient(app) as r1, TestClient(app) as r2:  # type: ignore[arg-type]
         login(r1, "refiner", REFINER_PASSWORD)
         login(r2, "refiner", REFINER_PASSWORD)
-        assert r1.get("/api/datasets").status_code == 200
+        assert r1.get("/api/refine/home").status_code == 200
         assert _sessions_of(db, refiner) == 2
         r = admin_client.patch(f"/api/users/{refiner}", json={"is_active": False})
         assert r.status_code == 200 and r.json()["is_active"] is False
         assert _sessions_of(db, refiner) == 0
         for c in (r1, r2):
-            assert c.get("/api/datasets").status_code == 401
+            assert c.get("/api/refine/home").status_code == 401
         again = r1.post(
             "/api/auth/login", json={"username": "refiner", "password": REFINER_PASSWORD}
         )
@@ -68,7 +68,7 @@ def test_disabling_an_account_ends_its_sessions_at_once(
             "is_active"
         ]
         login(r1, "refiner", REFINER_PASSWORD)
-        assert r1.get("/api/datasets").status_code == 200
+        assert r1.get("/api/refine/home").status_code == 200
 
 
 def test_a_disabled_worker_link_stops_working(admin_client: TestClient, app: object) -> None:

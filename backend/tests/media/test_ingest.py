@@ -164,9 +164,11 @@ def test_upload_needs_admin(client: TestClient, refiner: int, tmp_path: Path, db
     from tests.conftest import REFINER_PASSWORD, login
 
     with db.session() as s:
-        s.add(Dataset(name="ds"))
+        dataset = Dataset(name="ds")
+        s.add(dataset)
+        s.flush()
+        ds = dataset.id
     login(client, "refiner", REFINER_PASSWORD)
-    ds = client.get("/api/datasets").json()[0]["id"]
     r = upload(client, ds, write_video(tmp_path / "a.avi", 3))
     assert r.status_code == 403
     assert video_count(db) == 0

@@ -473,32 +473,37 @@ TABLE: dict[str, Row] = {
         admin_only(),
         json=lambda ids, _r: {"action": "accept", "revision_id": ids["review_revision"]},
     ),
-    "GET /api/tracks/{track_id}/revisions": Row("/api/tracks/{review_track}/revisions", staff()),
-    # -- datasets, videos, masks, queries: staff read, admins change
-    "GET /api/datasets": Row("/api/datasets", staff()),
+    "GET /api/tracks/{track_id}/revisions": Row(
+        "/api/tracks/{review_track}/revisions", admin_only()
+    ),
+    # -- datasets, videos, masks, queries, tracks: admins only (what they show of a video would
+    # tell a refiner which videos are gold)
+    "GET /api/datasets": Row("/api/datasets", admin_only()),
     "POST /api/datasets": Row(
         "/api/datasets", admin_only(201), json=_unique(lambda n: {"name": n})
     ),
-    "GET /api/datasets/{dataset_id}": Row("/api/datasets/{crowd_dataset}", staff()),
+    "GET /api/datasets/{dataset_id}": Row("/api/datasets/{crowd_dataset}", admin_only()),
     "PATCH /api/datasets/{dataset_id}": Row(
         "/api/datasets/{crowd_dataset}", admin_only(), json=_unique(lambda n: {"name": n})
     ),
-    "GET /api/datasets/{dataset_id}/videos": Row("/api/datasets/{crowd_dataset}/videos", staff()),
+    "GET /api/datasets/{dataset_id}/videos": Row(
+        "/api/datasets/{crowd_dataset}/videos", admin_only()
+    ),
     "POST /api/datasets/{dataset_id}/videos": Row(
         "/api/datasets/{empty_dataset}/videos",
         admin_only(201),
         files=_upload("frames_zip", "clip.zip"),
     ),
-    "GET /api/videos/{video_id}": Row("/api/videos/{video_a}", staff()),
+    "GET /api/videos/{video_id}": Row("/api/videos/{video_a}", admin_only()),
     "PATCH /api/videos/{video_id}": Row(
         "/api/videos/{video_a}", admin_only(), json=_unique(lambda n: {"name": n})
     ),
     "POST /api/videos/{video_id}/masks": Row(
         "/api/videos/{spare_video}/masks", admin_only(), files=_upload("masks_zip", "masks.zip")
     ),
-    "GET /api/videos/{video_id}/objects": Row("/api/videos/{spare_video}/objects", staff()),
-    "GET /api/videos/{video_id}/masks/{t}": Row("/api/videos/{spare_video}/masks/0", staff()),
-    "GET /api/videos/{video_id}/queries": Row("/api/videos/{video_a}/queries", staff()),
+    "GET /api/videos/{video_id}/objects": Row("/api/videos/{spare_video}/objects", admin_only()),
+    "GET /api/videos/{video_id}/masks/{t}": Row("/api/videos/{spare_video}/masks/0", admin_only()),
+    "GET /api/videos/{video_id}/queries": Row("/api/videos/{video_a}/queries", admin_only()),
     "POST /api/videos/{video_id}/queries": Row(
         "/api/videos/{spare_video}/queries",
         admin_only(201),
@@ -515,7 +520,7 @@ TABLE: dict[str, Row] = {
     "PATCH /api/queries/{query_id}": Row(
         "/api/queries/{spare_query}", admin_only(), json=_body({"x": 21.5})
     ),
-    "GET /api/videos/{video_id}/tracks": Row("/api/videos/{video_a}/tracks", staff()),
+    "GET /api/videos/{video_id}/tracks": Row("/api/videos/{video_a}/tracks", admin_only()),
     "GET /api/datasets/{dataset_id}/export": Row("/api/datasets/{dataset_r}/export", admin_only()),
     "GET /api/datasets/{dataset_id}/stats": Row("/api/datasets/{dataset_r}/stats", admin_only()),
     # -- campaigns, workers, accounts, gold, quality: admins only
@@ -563,6 +568,22 @@ TABLE: dict[str, Row] = {
         admin_only(201),
         files=_upload("gold_zip", "gold-clip.zip"),
         data={"dataset": "gold"},
+        keep=lambda ids, body: ids.update(gold_video=body["videos"][0]["id"]),
+    ),
+    # Screening the spare refiner account (made the usual way, never refined) on that gold.
+    "POST /api/screenings": Row(
+        "/api/screenings",
+        admin_only(201),
+        json=lambda ids, _r: {
+            "candidate_id": ids["spare_user"],
+            "gold_video_ids": [ids["gold_video"]],
+        },
+        keep=lambda ids, body: ids.update(screening=body["id"]),
+    ),
+    "GET /api/screenings": Row("/api/screenings", admin_only()),
+    "GET /api/screenings/{screening_id}": Row("/api/screenings/{screening}", admin_only()),
+    "POST /api/screenings/{screening_id}/decision": Row(
+        "/api/screenings/{screening}/decision", admin_only(), json=_body({"action": "reject"})
     ),
     "GET /api/quality/campaigns/{campaign_id}": Row(
         "/api/quality/campaigns/{campaign_a}", admin_only()

@@ -22,6 +22,7 @@ from tracklabel.api import (
     quality,
     queries,
     refine,
+    screenings,
     tracks,
     users,
     videos,
@@ -101,6 +102,7 @@ def create_app(settings: Settings | None = None, db: Database | None = None) -> 
         exports.router,
         gold.router,
         quality.router,
+        screenings.router,
     ):
         app.include_router(router, responses=ERROR_RESPONSES)
     install_frontend(app, settings.frontend_dist)

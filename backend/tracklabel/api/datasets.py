@@ -5,7 +5,7 @@ from typing import Annotated
 from fastapi import APIRouter, Path, Query, Request, status
 from starlette.concurrency import run_in_threadpool
 
-from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
+from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StoreDep
 from tracklabel.api.params import Id
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.schemas import DatasetIn, DatasetOut, IngestOut, RenameIn, VideoOut
@@ -16,7 +16,7 @@ router = APIRouter(prefix="/api/datasets", tags=["datasets"], route_class=Transa
 
 
 @router.get("")
-def list_datasets(_user: StaffUser, session: SessionDep) -> list[DatasetOut]:
+def list_datasets(_admin: AdminUser, session: SessionDep) -> list[DatasetOut]:
     return [
         DatasetOut(id=d.id, name=d.name, created_at=d.created_at, video_count=n)
         for d, n in repository.list_datasets_with_counts(session)
@@ -30,7 +30,7 @@ def create_dataset(body: DatasetIn, _admin: AdminUser, session: SessionDep) -> D
 
 
 @router.get("/{dataset_id}")
-def get_dataset(dataset_id: Id, _user: StaffUser, session: SessionDep) -> DatasetOut:
+def get_dataset(dataset_id: Id, _admin: AdminUser, session: SessionDep) -> DatasetOut:
     d = service.get_dataset(session, dataset_id)
     n = repository.count_videos(session, d.id)
     return DatasetOut(id=d.id, name=d.name, created_at=d.created_at, video_count=n)
@@ -65,7 +65,7 @@ def delete_dataset(
 
 
 @router.get("/{dataset_id}/videos")
-def list_videos(dataset_id: Id, _user: StaffUser, session: SessionDep) -> list[VideoOut]:
+def list_videos(dataset_id: Id, _admin: AdminUser, session: SessionDep) -> list[VideoOut]:
     service.get_dataset(session, dataset_id)
     return [VideoOut.model_validate(v) for v in repository.list_videos(session, dataset_id)]
 

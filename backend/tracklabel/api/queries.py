@@ -6,7 +6,7 @@ from fastapi import APIRouter, Request, Response, status
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.concurrency import run_in_threadpool
 
-from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StaffUser, StoreDep
+from tracklabel.api.deps import AdminUser, SessionDep, SettingsDep, StoreDep
 from tracklabel.api.params import INT4_MAX, Finite, FrameIndex, Id, Seed
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.api.uploads import multipart_body, receive_upload
@@ -187,7 +187,7 @@ async def import_masks(
 
 
 @router.get("/api/videos/{video_id}/objects")
-def list_objects(video_id: Id, _user: StaffUser, session: SessionDep) -> list[ObjectOut]:
+def list_objects(video_id: Id, _admin: AdminUser, session: SessionDep) -> list[ObjectOut]:
     media_service.get_video(session, video_id)
     return [object_out(o) for o in repository.list_objects(session, video_id)]
 
@@ -201,7 +201,7 @@ def mask_overlay(
     video_id: Id,
     t: FrameIndex,
     request: Request,
-    _user: StaffUser,
+    _admin: AdminUser,
     session: SessionDep,
     store: StoreDep,
 ) -> Response:
@@ -221,7 +221,7 @@ def mask_overlay(
 
 
 @router.get("/api/videos/{video_id}/queries")
-def list_queries(video_id: Id, _user: StaffUser, session: SessionDep) -> list[QueryOut]:
+def list_queries(video_id: Id, _admin: AdminUser, session: SessionDep) -> list[QueryOut]:
     media_service.get_video(session, video_id)
     labels = _labels(session, video_id)
     return [

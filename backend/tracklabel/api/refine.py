@@ -9,9 +9,10 @@ import numpy as np
 from fastapi import APIRouter, Response, status
 from pydantic import BaseModel, Field
 
-from tracklabel.api.deps import AdminUser, DatabaseDep, SessionDep, StaffUser
+from tracklabel.api.deps import AdminUser, DatabaseDep, SessionDep, StaffUser, StoreDep
 from tracklabel.api.params import Finite, FrameIndex, Id
 from tracklabel.api.routing import TransactionalRoute
+from tracklabel.gold import refine as gold_refine
 from tracklabel.media import service as media_service
 from tracklabel.refine import progress, review, service
 from tracklabel.refine import repository as refine_repository
@@ -38,19 +39,27 @@ class QueueIn(BaseModel):
     lease_seconds: int = Field(default=1800, ge=60, le=7 * 86400)
     gold_share: Finite = Field(default=0.0, ge=0, le=1)
     assist_enabled: bool = False
+    # Imported gold videos mixed in at the gold share, a video at a time (each gets a copy
+    # for this queue; its tracks are queued between the real ones as those are queued).
+    gold_video_ids: list[Id] = Field(default_factory=list, max_length=1000)
 
 
 class QueuePatch(BaseModel):
     status: Literal["active", "paused"] | None = None
     assist_enabled: bool | None = None
     gold_share: Finite | None = Field(default=None, ge=0, le=1)
+    # More gold videos (those the queue has stay).
+    gold_video_ids: list[Id] | None = Field(default=None, max_length=1000)
 
 
 class QueueOut(BaseModel):
     id: int
     name: str
+    # "screening": a candidate refiner's screening on gold (api/screenings.py).
+    kind: Literal["work", "screening"]
     lease_seconds: int
     gold_share: float
+    gold_video_ids: list[int]
     assist_enabled: bool
     status: str
     created_at: dt.datetime
@@ -81,6 +90,8 @@ class RefinerProgressOut(BaseModel):
 class QueueDetailOut(QueueOut):
     videos: list[RefineVideoProgressOut]
     refiners: list[RefinerProgressOut]
+    # What could still let a refiner tell the gold videos apart (frame size, fps, length).
+    gold_warnings: list[str]
 
 
 class EnqueueIn(BaseModel):
@@ -314,13 +325,16 @@ def _query(q) -> RefineQueryRef:  # type: ignore[no-untyped-def]
     return RefineQueryRef(id=q.id, kind=q.kind, frame=q.frame, x=q.x, y=q.y, bbox=q.bbox)
 
 
-def _queue_out(p: progress.QueueProgress) -> dict[str, object]:
+def _queue_out(session: SessionDep, p: progress.QueueProgress) -> dict[str, object]:
     q = p.queue
+    gold = gold_refine.queue_gold(session, q.id)
     return {
         "id": q.id,
         "name": q.name,
+        "kind": "screening" if gold.screening else "work",
         "lease_seconds": q.lease_seconds,
         "gold_share": q.gold_share,
+        "gold_video_ids": gold.video_ids,
         "assist_enabled": q.assist_enabled,
         "status": q.status,
         "created_at": q.created_at,
@@ -369,37 +383,42 @@ def _revision_ref(r, author: str | None) -> RevisionRef:  # type: ignore[no-unty
 
 
 @router.post("/api/refine/queues", status_code=status.HTTP_201_CREATED)
-def create_queue(body: QueueIn, admin: AdminUser, session: SessionDep) -> QueueOut:
-    queue = service.create_queue(session, service.QueueSpec(**body.model_dump()), admin.id)
-    return QueueOut.model_validate(_queue_out(progress.queue_progress(session, queue)))
+def create_queue(body: QueueIn, admin: AdminUser, session: SessionDep, store: StoreDep) -> QueueOut:
+    queue = service.create_queue(session, service.QueueSpec(**body.model_dump()), admin.id, store)
+    return QueueOut.model_validate(_queue_out(session, progress.queue_progress(session, queue)))
 
 
 @router.get("/api/refine/queues")
 def list_queues(_admin: AdminUser, session: SessionDep) -> list[QueueOut]:
     return [
-        QueueOut.model_validate(_queue_out(progress.queue_progress(session, q)))
+        QueueOut.model_validate(_queue_out(session, progress.queue_progress(session, q)))
         for q in refine_repository.list_queues(session)
     ]
 
 
 @router.get("/api/refine/queues/{queue_id}")
 def get_queue(queue_id: Id, _admin: AdminUser, session: SessionDep) -> QueueDetailOut:
-    p = progress.queue_progress(session, service.get_queue(session, queue_id))
+    queue = service.get_queue(session, queue_id)
+    p = progress.queue_progress(session, queue)
     return QueueDetailOut(
-        **_queue_out(p),
+        **_queue_out(session, p),
         videos=[RefineVideoProgressOut.model_validate(v, from_attributes=True) for v in p.videos],
         refiners=[RefinerProgressOut.model_validate(r, from_attributes=True) for r in p.refiners],
+        gold_warnings=gold_refine.queue_warnings(session, queue),
     )
 
 
 @router.patch("/api/refine/queues/{queue_id}")
 def update_queue(
-    queue_id: Id, body: QueuePatch, _admin: AdminUser, session: SessionDep
+    queue_id: Id, body: QueuePatch, _admin: AdminUser, session: SessionDep, store: StoreDep
 ) -> QueueOut:
     queue = service.update_queue(
-        session, service.get_queue(session, queue_id), **body.model_dump(exclude_none=True)
+        session,
+        service.get_queue(session, queue_id),
+        **body.model_dump(exclude_none=True),
+        store=store,
     )
-    return QueueOut.model_validate(_queue_out(progress.queue_progress(session, queue)))
+    return QueueOut.model_validate(_queue_out(session, progress.queue_progress(session, queue)))
 
 
 @router.post("/api/refine/queues/{queue_id}/tracks")

@@ -1,4 +1,5 @@
-"""Reading tracks and their revision history (staff only: revisions hold others' labels)."""
+"""Reading tracks and their revision history (admins only: revisions hold others' labels, and
+what a gold track's revisions say would tell a refiner it is gold)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ from typing import Any
 from fastapi import APIRouter
 from pydantic import BaseModel
 
-from tracklabel.api.deps import SessionDep, StaffUser
+from tracklabel.api.deps import AdminUser, SessionDep
 from tracklabel.api.params import Id
 from tracklabel.api.routing import TransactionalRoute
 from tracklabel.errors import NotFound
@@ -44,7 +45,7 @@ class RevisionOut(BaseModel):
 
 
 @router.get("/api/videos/{video_id}/tracks")
-def list_tracks(video_id: Id, _user: StaffUser, session: SessionDep) -> list[TrackOut]:
+def list_tracks(video_id: Id, _admin: AdminUser, session: SessionDep) -> list[TrackOut]:
     media_service.get_video(session, video_id)
     return [
         TrackOut(
@@ -64,7 +65,7 @@ def list_tracks(video_id: Id, _user: StaffUser, session: SessionDep) -> list[Tra
 
 
 @router.get("/api/tracks/{track_id}/revisions")
-def list_revisions(track_id: Id, _user: StaffUser, session: SessionDep) -> list[RevisionOut]:
+def list_revisions(track_id: Id, _admin: AdminUser, session: SessionDep) -> list[RevisionOut]:
     """Every revision of the track, oldest first, with its points (x, y, visible) per frame."""
     if repository.get_track(session, track_id) is None:
         raise NotFound(f"track {track_id} does not exist")

@@ -12,7 +12,6 @@ from tracklabel.api.deps import (
     AdminUser,
     CurrentUser,
     SessionDep,
-    StaffUser,
     StoreDep,
     in_one_thread_with,
 )
@@ -40,9 +39,9 @@ def _etag_matches(request: Request, etag: str) -> bool:
 
 
 @router.get("/{video_id}")
-def get_video(video_id: Id, _user: StaffUser, session: SessionDep) -> VideoOut:
-    """Staff only: a crowd worker's assignment carries what its page needs, and a video's
-    name, dataset and source would tell a worker which videos are gold."""
+def get_video(video_id: Id, _admin: AdminUser, session: SessionDep) -> VideoOut:
+    """Admins only: a worker's or refiner's assignment carries what their page needs, and a
+    video's dataset, checksum and source would tell them which videos are gold."""
     return VideoOut.model_validate(service.get_video(session, video_id))
 
 

@@ -32,6 +32,12 @@ class User(Base):
     external_id: Mapped[str | None] = mapped_column(String(128))
     identity_index: Mapped[int] = mapped_column(Integer, default=1, server_default="1")
     is_active: Mapped[bool] = mapped_column(Boolean, default=True)
+    # A refiner's screening on gold (gold.screening): "candidate" (being screened, or not yet
+    # decided) and "rejected" get no real refinement work; "promoted" does. Accounts made the
+    # usual way are promoted: only a screening makes someone a candidate.
+    screening_status: Mapped[str] = mapped_column(
+        String(16), default="promoted", server_default="promoted"
+    )
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
 
 

@@ -9,7 +9,7 @@ from sqlalchemy.orm import Session
 
 from tracklabel.errors import InvalidInput
 from tracklabel.gold import repository
-from tracklabel.gold.copies import copy_for_campaign
+from tracklabel.gold.copies import copy_gold_video
 from tracklabel.gold.models import GoldVideo
 from tracklabel.media.models import Video
 from tracklabel.media.storage import MediaStore
@@ -29,7 +29,7 @@ def check_choice(
     for vid in dict.fromkeys(gold_ids):
         video = session.get(Video, vid)
         gold = repository.get_gold_video(session, vid)
-        if video is None or gold is None or gold.campaign_id is not None:
+        if video is None or gold is None or gold.is_copy:
             raise InvalidInput(f"video {vid} is not an imported gold video", code="not_gold")
         chosen.append((video, gold))
     if share > 0 and not chosen:
@@ -81,4 +81,4 @@ def make_copies(
     chosen: Sequence[tuple[Video, GoldVideo]],
     campaign: Campaign,
 ) -> list[Video]:
-    return [copy_for_campaign(session, store, v, g, campaign) for v, g in chosen]
+    return [copy_gold_video(session, store, v, g, campaign=campaign) for v, g in chosen]

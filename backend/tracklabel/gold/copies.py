@@ -1,11 +1,12 @@
-"""Per-campaign copies of gold videos.
+"""Per-campaign and per-queue copies of gold videos.
 
-An imported gold video is never given to annotators itself: each campaign that uses it gets a
-copy (a new video row with a new storage key, its own objects, queries, tracks and ground
-truth). So a worker who labels in several campaigns never meets the same video id, frame URL,
-ETag or cached frame twice — which a real video, ingested for one campaign, never shows either —
-and each campaign's consensus revisions of gold tracks stay on its own copy. Frames are
-hard-linked (immutable files: no extra disk), copied where the file system cannot link.
+An imported gold video is never given to annotators itself: each campaign or refinement queue
+that uses it gets a copy (a new video row with a new storage key, its own objects, queries,
+tracks and ground truth). So a worker or refiner who works in several campaigns or queues never
+meets the same video id, frame URL, ETag or cached frame twice — which a real video, ingested
+once, never shows either — and each campaign's or queue's revisions of gold tracks stay on its
+own copy. Frames are hard-linked (immutable files: no extra disk), copied where the file system
+cannot link.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from tracklabel.gold.models import GoldTrack, GoldVideo
 from tracklabel.media.models import ObjectFrameStat, Video, VideoObject
 from tracklabel.media.storage import MediaStore
 from tracklabel.queries import repository as query_repository
+from tracklabel.refine.models import RefineQueue
 from tracklabel.tasks.models import Campaign
 from tracklabel.tracks.models import Query, Track
 
@@ -76,10 +78,27 @@ def _copy_objects(session: Session, original: Video, copy: Video) -> dict[int, i
     return mapping
 
 
-def copy_for_campaign(
-    session: Session, store: MediaStore, original: Video, gold: GoldVideo, campaign: Campaign
+def copy_gold_video(
+    session: Session,
+    store: MediaStore,
+    original: Video,
+    gold: GoldVideo,
+    *,
+    campaign: Campaign | None = None,
+    queue: RefineQueue | None = None,
+    dataset_id: int | None = None,
+    name: str | None = None,
 ) -> Video:
-    """A copy of the gold video ``original`` for ``campaign``, with its tracks' ground truth."""
+    """A copy of the gold video ``original`` for ``campaign`` or ``queue`` (one of them), with
+    its tracks' ground truth; in ``dataset_id`` under ``name`` if given (else the original's
+    dataset, and its name with the campaign's id)."""
+    if (campaign is None) == (queue is None):
+        raise ValueError("a gold copy is for one campaign or one queue")
+    if name is None and campaign is not None:
+        name = f"{original.name} · campaign {campaign.id}"
+    elif name is None and queue is not None:
+        name = f"{original.name} · queue {queue.id}"
+    assert name is not None
     key, staging = store.new_staging_dir()
     try:
         _link_tree(store.video_dir(original.storage_key), staging)
@@ -90,8 +109,8 @@ def copy_for_campaign(
     store.publish(key, staging)
     on_rollback(session, lambda: store.remove_video(key))
     copy = Video(
-        dataset_id=original.dataset_id,
-        name=f"{original.name} · campaign {campaign.id}"[:255],
+        dataset_id=dataset_id if dataset_id is not None else original.dataset_id,
+        name=name[:255],
         source_kind=original.source_kind,
         source_name=original.source_name,
         width=original.width,
@@ -138,10 +157,17 @@ def copy_for_campaign(
             source_format=gold.source_format,
             source_name=gold.source_name,
             source_video_id=original.id,
-            campaign_id=campaign.id,
+            campaign_id=campaign.id if campaign is not None else None,
+            queue_id=queue.id if queue is not None else None,
             meta=gold.meta,
         )
     )
     session.flush()
-    log.info("gold.copied video_id=%s copy_id=%s campaign_id=%s", original.id, copy.id, campaign.id)
+    log.info(
+        "gold.copied video_id=%s copy_id=%s campaign_id=%s queue_id=%s",
+        original.id,
+        copy.id,
+        campaign.id if campaign is not None else None,
+        queue.id if queue is not None else None,
+    )
     return copy

@@ -1,6 +1,7 @@
 """The accuracy of annotators on gold (METRICS.md "Annotator accuracy"), from the database.
 
-What is measured, per scope (one campaign, or every campaign that used a gold dataset):
+What is measured, per scope (one campaign, one refinement queue, or every campaign and queue
+that used a gold dataset):
 
 - **annotators**: each person's own work. Phase 1: a crowd worker's answers of each submitted
   gold segment, over the frames the segment asked. Phase 2 and 3: the newest revision a refiner
@@ -10,6 +11,9 @@ What is measured, per scope (one campaign, or every campaign that used a gold da
   phase of each track. Over every frame but the query frame (its answer is the query point).
 - **videos**: the phases' figures per imported gold video (its campaign copies together).
 - **overall**: every annotator's own work pooled.
+- A refinement queue's copies start from a phase-1 revision nobody in its scope made (a
+  campaign's consensus, counted on that campaign's copy, or a simulated crowd: gold.start):
+  their phase-1 revisions are left out.
 - **provenance**: the phases' figures split by the provenance of each frame of the revision
   (tracks/provenance.py): a person's, an assist's proposal someone confirmed, or one nobody
   confirmed — how much a track assist helps or hurts, measured on gold.
@@ -60,7 +64,7 @@ class VideoScore:
 
 @dataclass
 class QualityReport:
-    scope_kind: str  # campaign / dataset
+    scope_kind: str  # campaign / dataset / queue
     scope_id: int
     scope_name: str
     gold_tracks: int
@@ -87,11 +91,14 @@ def quality_report(
         rows = repository.scope_tracks(session, campaign_id=scope_id)
     elif scope_kind == "dataset":
         rows = repository.scope_tracks(session, dataset_id=scope_id)
+    elif scope_kind == "queue":
+        rows = repository.scope_tracks(session, queue_id=scope_id)
     else:
-        raise ValueError(f"scope must be campaign or dataset, not {scope_kind!r}")
+        raise ValueError(f"scope must be campaign, dataset or queue, not {scope_kind!r}")
     truth = {g.track_id: decode_points(g.points, g.num_frames) for g, _q, _gv, _v in rows}
     query = {g.track_id: q.frame for g, q, _gv, _v in rows}
     source = {g.track_id: gv.source_video_id or gv.video_id for g, _q, gv, _v in rows}
+    queue_copy = {g.track_id for g, _q, gv, _v in rows if gv.queue_id is not None}
     track_ids = list(truth)
 
     per_user: dict[tuple[int, int], list[Accuracy]] = defaultdict(list)
@@ -111,6 +118,8 @@ def quality_report(
     newest: dict[tuple[int, int], tuple[int, np.ndarray, np.ndarray]] = {}
     refined: dict[tuple[int, int, int], np.ndarray] = {}  # (user, track, phase) -> newest
     for rev in repository.revisions_of(session, track_ids, (1, 2, 3)):
+        if rev.phase == 1 and rev.track_id in queue_copy:
+            continue
         pts = decode_points(rev.points, rev.num_frames)
         newest[(rev.track_id, rev.phase)] = (rev.id, pts, frame_provenance(rev.meta, len(pts)))
         if rev.phase >= 2 and rev.author_id is not None:

@@ -9,6 +9,8 @@ from sqlalchemy.orm import Session
 
 from tracklabel.auth.models import User
 from tracklabel.db import utcnow
+from tracklabel.gold import refine as gold_refine
+from tracklabel.gold import repository as gold_repository
 from tracklabel.refine import repository
 from tracklabel.refine.models import RefineQueue
 
@@ -95,10 +97,11 @@ def refiner_home(session: Session, user: User) -> RefinerHome:
             )
         )
     queues = []
+    screenings = gold_repository.screening_queue_ids(session)
     for queue in repository.list_queues(session):
-        available = len(
-            repository.candidate_tasks(session, queue.id, user.id, now, None, limit=10_000)
-        )
+        if not gold_refine.visible_queue(user, queue.id, screenings):
+            continue
+        available = gold_refine.available(session, queue, user.id, now, queue.id in screenings)
         queues.append(QueueAvailability(queue.id, queue.name, queue.status, available))
     return RefinerHome(items, queues)
 

@@ -134,7 +134,7 @@ def last_video_of(session: Session, user_id: int, queue_id: int) -> int | None:
     )
 
 
-def candidate_tasks(
+def candidate_rows(
     session: Session,
     queue_id: int,
     user_id: int,
@@ -142,31 +142,37 @@ def candidate_tasks(
     prefer_video: int | None,
     exclude: Collection[int] = (),
     limit: int = 20,
-) -> list[Task]:
-    """Open tasks nobody holds that this person may take: theirs first (returned to them),
-    then the tracks of the video they worked on last, then in queue order."""
+    gold: bool | None = None,
+) -> list[tuple[Task, int]]:
+    """Open tasks nobody holds that this person may take, with their video's id: theirs
+    first (returned to them), then the tracks of the video they worked on last, then in queue
+    order. ``gold`` keeps only tasks of gold videos (True) or only the others (False)."""
+    from tracklabel.gold.repository import is_gold_video
+
     live = select(Lease.id).where(Lease.task_id == Task.id, live_condition(now))
     mine = select(Lease.id).where(Lease.task_id == Task.id, Lease.user_id == user_id)
     first = case((Task.assignee_id == user_id, 0), else_=1)
     same_video = case((Track.video_id == prefer_video, 0), else_=1) if prefer_video else literal(0)
-    return list(
-        session.scalars(
-            select(Task)
-            .join(Track, Track.id == Task.track_id)
-            .join(Query, Query.id == Track.query_id)
-            .where(
-                Task.queue_id == queue_id,
-                Task.status == "open",
-                ~live.exists(),
-                ~mine.exists(),
-                or_(Task.assignee_id.is_(None), Task.assignee_id == user_id),
-                or_(Task.excluded_user_id.is_(None), Task.excluded_user_id != user_id),
-                Task.id.not_in(list(exclude)) if exclude else true(),
-            )
-            .order_by(first, same_video, Track.video_id, Query.frame, Track.id, Task.id)
-            .limit(limit)
+    stmt = (
+        select(Task, Track.video_id)
+        .join(Track, Track.id == Task.track_id)
+        .join(Query, Query.id == Track.query_id)
+        .where(
+            Task.queue_id == queue_id,
+            Task.status == "open",
+            ~live.exists(),
+            ~mine.exists(),
+            or_(Task.assignee_id.is_(None), Task.assignee_id == user_id),
+            or_(Task.excluded_user_id.is_(None), Task.excluded_user_id != user_id),
+            Task.id.not_in(list(exclude)) if exclude else true(),
         )
+        .order_by(first, same_video, Track.video_id, Query.frame, Track.id, Task.id)
+        .limit(limit)
     )
+    if gold is not None:
+        is_gold = is_gold_video(Track.video_id)
+        stmt = stmt.where(is_gold if gold else ~is_gold)
+    return [(t, int(v)) for t, v in session.execute(stmt)]
 
 
 def lease_parts(

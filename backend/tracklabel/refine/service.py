@@ -25,7 +25,11 @@ from sqlalchemy.orm import Session
 from tracklabel.auth.models import User
 from tracklabel.db import Database, utcnow
 from tracklabel.errors import Conflict, Forbidden, InvalidInput, NotFound
+from tracklabel.gold import refine as gold_refine
+from tracklabel.gold import repository as gold_repository
+from tracklabel.gold.campaigns import check_choice
 from tracklabel.media.models import Dataset, Video
+from tracklabel.media.storage import MediaStore
 from tracklabel.phase1.repository import live_lease_count, lock_task
 from tracklabel.refine import repository, viewed
 from tracklabel.refine.models import RefineQueue, RefineView
@@ -48,9 +52,15 @@ class QueueSpec:
     lease_seconds: int = 1800
     gold_share: float = 0.0
     assist_enabled: bool = False
+    # Imported gold videos mixed in at the gold share (each gets a copy for this queue).
+    gold_video_ids: Sequence[int] = ()
 
 
-def create_queue(session: Session, spec: QueueSpec, author_id: int | None) -> RefineQueue:
+def create_queue(
+    session: Session, spec: QueueSpec, author_id: int | None, store: MediaStore | None = None
+) -> RefineQueue:
+    """A refinement queue; with gold videos (``store`` needed to copy them), their copies'
+    tracks are queued between the real ones as those are queued (gold.refine)."""
     name = spec.name.strip()
     if not name or len(name) > 128:
         raise InvalidInput("a refinement queue needs a name of 1 to 128 characters")
@@ -60,6 +70,9 @@ def create_queue(session: Session, spec: QueueSpec, author_id: int | None) -> Re
         raise InvalidInput("the lease must be between 60 s and 7 days")
     if not 0 <= spec.gold_share <= 1:
         raise InvalidInput("the gold share must be between 0 and 1")
+    gold_chosen = check_choice(session, [], spec.gold_video_ids, spec.gold_share)
+    if gold_chosen and store is None:
+        raise ValueError("create_queue needs the media store to copy gold videos")
     queue = RefineQueue(
         name=name,
         lease_seconds=spec.lease_seconds,
@@ -69,7 +82,10 @@ def create_queue(session: Session, spec: QueueSpec, author_id: int | None) -> Re
     )
     session.add(queue)
     session.flush()
-    log.info("refine.queue.created queue_id=%s", queue.id)
+    if gold_chosen:
+        assert store is not None
+        gold_refine.add_copies(session, store, queue, gold_chosen)
+    log.info("refine.queue.created queue_id=%s gold_videos=%s", queue.id, len(gold_chosen))
     return queue
 
 
@@ -86,7 +102,28 @@ def update_queue(
     status: str | None = None,
     assist_enabled: bool | None = None,
     gold_share: float | None = None,
+    gold_video_ids: Sequence[int] | None = None,
+    store: MediaStore | None = None,
 ) -> RefineQueue:
+    """Change the queue's rules; ``gold_video_ids`` adds gold videos (those it has already
+    stay; their copies' tracks are queued at the next enqueue)."""
+    screening = gold_refine.is_screening_queue(session, queue.id)
+    if screening and (gold_share is not None or gold_video_ids):
+        raise InvalidInput("a screening queue's gold is set when the screening is made")
+    if gold_share is not None or gold_video_ids:
+        share = queue.gold_share if gold_share is None else gold_share
+        has = gold_repository.queue_has_gold(session, queue.id)
+        if not 0 <= share <= 1:
+            raise InvalidInput("the gold share must be between 0 and 1")
+        if share > 0 and not (has or gold_video_ids):
+            raise InvalidInput("a gold share above 0 needs gold videos (gold_video_ids)")
+        if share <= 0 and gold_video_ids:
+            raise InvalidInput("gold videos need a gold share above 0")
+        chosen = gold_refine.choose(session, queue, gold_video_ids, share) if gold_video_ids else []
+        if chosen:
+            if store is None:
+                raise ValueError("update_queue needs the media store to copy gold videos")
+            gold_refine.add_copies(session, store, queue, chosen)
     if status is not None:
         if status not in ("active", "paused"):
             raise InvalidInput("status must be active or paused")
@@ -129,28 +166,49 @@ def enqueue(
         missing = sorted(set(ids) - repository.existing_ids(session, model, ids))
         if missing:
             raise NotFound(f"{what} {missing[0]} does not exist")
+    if gold_refine.is_screening_queue(session, queue.id):
+        raise InvalidInput("a screening queue holds its gold videos only, no other tracks")
     rows = repository.tracks_of(session, track_ids, video_ids, dataset_ids)
+    gold = gold_repository.gold_videos_by_id(session, {v.id for _t, _q, v in rows})
+    named_tracks, named_videos = set(track_ids), set(video_ids)
+    for track, _q, video in rows:
+        if video.id in gold and (track.id in named_tracks or video.id in named_videos):
+            raise InvalidInput(
+                f"video {video.id} is a gold video: add it as the queue's gold "
+                "(gold_video_ids), not as work",
+                code="gold_video",
+            )
     tasks = repository.refine_tasks_of_tracks(session, [t.id for t, _q, _v in rows])
     by_track: dict[int, list[Task]] = {}
     for task in tasks:
         by_track.setdefault(task.track_id, []).append(task)
     result = EnqueueResult(0)
-    for track, _query, _video in rows:
-        reason = _not_queueable(track, by_track.get(track.id, []))
+    new: list[tuple[int, Task]] = []
+    for track, _query, video in rows:
+        reason = (
+            "gold video (add it as the queue's gold)"
+            if video.id in gold
+            else _not_queueable(track, by_track.get(track.id, []))
+        )
         if reason:
             result.skipped[reason] = result.skipped.get(reason, 0) + 1
             continue
-        session.add(
-            Task(
-                kind="phase2",
-                queue_id=queue.id,
-                track_id=track.id,
-                frames=[],
-                slots=1,
-                base_revision_id=track.head_revision_id,
+        new.append(
+            (
+                video.id,
+                Task(
+                    kind="phase2",
+                    queue_id=queue.id,
+                    track_id=track.id,
+                    frames=[],
+                    slots=1,
+                    base_revision_id=track.head_revision_id,
+                ),
             )
         )
         result.queued += 1
+    # Added in this order, the tasks get their ids in this order (gold among the real).
+    session.add_all(gold_refine.place(session, queue, new))
     session.flush()
     log.info("refine.queue.enqueued queue_id=%s queued=%s", queue.id, result.queued)
     return result
@@ -197,6 +255,10 @@ def next_task(
 def _claim(session: Session, queue_id: int, user_id: int) -> int | None:
     if repository.get_queue(session, queue_id) is None:
         raise NotFound(f"refinement queue {queue_id} does not exist")
+    user = session.get(User, user_id)
+    if user is None:
+        raise NotFound(f"user {user_id} does not exist")
+    screening = gold_refine.may_claim(session, queue_id, user)
     repository.lock_queue(session, queue_id)
     queue = get_queue(session, queue_id)
     now = utcnow()
@@ -213,7 +275,10 @@ def _claim(session: Session, queue_id: int, user_id: int) -> int | None:
         raise Conflict("this refinement queue is paused", code="paused")
     prefer = repository.last_video_of(session, user_id, queue_id)
     tried: set[int] = set()
-    while cands := repository.candidate_tasks(session, queue_id, user_id, now, prefer, tried):
+    gold = gold_refine.draw(queue)  # drawn once per new lease; counts when a video starts
+    while cands := gold_refine.candidates(
+        session, queue, user_id, now, prefer, tried, gold, screening=screening
+    ):
         for cand in cands:
             tried.add(cand.id)
             task = lock_task(session, cand.id)

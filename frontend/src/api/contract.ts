@@ -11,6 +11,7 @@ import type * as gold from "./goldApi";
 import type * as phase1 from "./phase1Api";
 import type * as queries from "./queriesApi";
 import type * as refine from "./refineApi";
+import type * as screenings from "./screeningsApi";
 import type * as users from "./usersApi";
 import type * as wire from "./types";
 
@@ -78,4 +79,7 @@ export const checks = [
   contract<Reads<S["CompareOut"], refine.Comparison>>(),
   contract<Sends<refine.ReviewBody, S["ReviewIn"]>>(),
   contract<Reads<S["ReviewEventOut"], refine.ReviewEvent>>(),
+  contract<Reads<S["ScreeningOut"], screenings.Screening>>(),
+  contract<Sends<screenings.ScreeningCreate, S["ScreeningIn"]>>(),
+  contract<Sends<{ action: screenings.ScreeningAction }, S["DecisionIn"]>>(),
 ];

@@ -126,8 +126,12 @@ export interface RefinerHome {
 export interface RefineQueue {
   id: number;
   name: string;
+  /** "screening": a candidate refiner's screening on gold (the screenings page). */
+  kind: "work" | "screening";
   lease_seconds: number;
   gold_share: number;
+  /** Imported gold videos mixed in at the gold share (the queue refines its own copies). */
+  gold_video_ids: number[];
   assist_enabled: boolean;
   status: string;
   created_at: string;
@@ -149,6 +153,8 @@ export interface QueueDetail extends RefineQueue {
     phase3: number;
   }[];
   refiners: { user_id: number; name: string; active: number; submitted: number }[];
+  /** What could still let a refiner tell the gold videos apart (size, rate, length, name). */
+  gold_warnings: string[];
 }
 
 export interface QueueCreate {
@@ -156,6 +162,7 @@ export interface QueueCreate {
   lease_seconds?: number;
   gold_share?: number;
   assist_enabled?: boolean;
+  gold_video_ids?: number[];
 }
 
 export interface EnqueueBody {

@@ -5,6 +5,7 @@ import { useGoldVideos, useImportGold } from "../../api/goldQueries";
 import { ErrorNotice } from "../../components/ErrorNotice";
 import { Spinner } from "../../components/Spinner";
 import { formatBytes, formatDate, videoSummary } from "../../format";
+import { GoldNav } from "./GoldNav";
 
 const ACCEPTED = ".npz,.pkl,.pickle,.zip";
 
@@ -20,12 +21,13 @@ export function GoldPage() {
   const videos = useGoldVideos();
   return (
     <div className="gold-page">
+      <GoldNav />
       <div className="page-head">
         <div>
           <h1>Gold videos</h1>
           <p className="muted">
-            Synthetic videos with exact ground-truth tracks. Campaigns mix them into their queues at the gold share; nobody
-            but admins sees their ground truth or which videos they are.
+            Synthetic videos with exact ground-truth tracks. Campaigns and refinement queues mix them in at their gold
+            share, and refiners are screened on them; nobody but admins sees their ground truth or which videos they are.
           </p>
         </div>
       </div>

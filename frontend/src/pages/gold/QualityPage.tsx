@@ -4,6 +4,7 @@ import { useQuality } from "../../api/goldQueries";
 import { BarChart } from "../../charts/BarChart";
 import { ErrorNotice } from "../../components/ErrorNotice";
 import { Spinner } from "../../components/Spinner";
+import { GoldNav } from "./GoldNav";
 import { binLabels, fmt } from "./qualityFormat";
 
 /** `/campaigns/:campaignId/quality` and `/datasets/:datasetId/quality` — accuracy on gold. */
@@ -20,6 +21,7 @@ function QualityView({ report: r, scope }: { report: QualityReport; scope: Quali
   const back = scope === "campaigns" ? `/campaigns/${String(r.scope.id)}` : "/gold";
   return (
     <div className="quality-page">
+      {scope === "datasets" && <GoldNav />}
       <nav className="breadcrumb" aria-label="Breadcrumb">
         <Link to={scope === "campaigns" ? "/campaigns" : "/gold"}>{scope === "campaigns" ? "Campaigns" : "Gold"}</Link>{" "}
         <span aria-hidden="true">/</span> <Link to={back}>{r.scope.name}</Link> <span aria-hidden="true">/</span>

@@ -44,6 +44,8 @@ export function QueuePage() {
           <h1>{q.name}</h1>
           <p className="muted">
             {q.tasks} tracks: {q.open} waiting, {q.active} being refined, {q.done} done · status {q.status}
+            {q.gold_video_ids.length > 0 &&
+              ` · ${String(q.gold_video_ids.length)} gold ${q.gold_video_ids.length === 1 ? "video" : "videos"} at ${String(Math.round(q.gold_share * 100))} %`}
           </p>
         </div>
         <div className="page-actions">
@@ -56,6 +58,16 @@ export function QueuePage() {
           </button>
         </div>
       </div>
+      {q.gold_warnings.length > 0 && (
+        <div className="notice notice-warning" role="alert">
+          Refiners could tell gold apart:
+          <ul className="warnings" aria-label="Gold warnings">
+            {q.gold_warnings.map((w) => (
+              <li key={w}>{w}</li>
+            ))}
+          </ul>
+        </div>
+      )}
       {(enqueue.isError || challenge.isError || pause.isError || assist.isError) && (
         <ErrorNotice error={enqueue.error ?? challenge.error ?? pause.error ?? assist.error} />
       )}

@@ -2,6 +2,7 @@ import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { useState } from "react";
 import { Link } from "react-router";
 import { api } from "../../api/endpoints";
+import { useGoldVideos } from "../../api/goldQueries";
 import { queueKeys, refineApi } from "../../api/refineApi";
 import { ErrorNotice } from "../../components/ErrorNotice";
 import { Spinner } from "../../components/Spinner";
@@ -33,6 +34,7 @@ export function QueuesPage() {
                 <tr>
                   <th scope="col">Name</th>
                   <th scope="col">Status</th>
+                  <th scope="col" className="num">Gold</th>
                   <th scope="col" className="num">Tracks</th>
                   <th scope="col" className="num">Waiting</th>
                   <th scope="col" className="num">Being refined</th>
@@ -46,7 +48,11 @@ export function QueuesPage() {
                     <th scope="row">
                       <Link to={`/refine/queues/${String(q.id)}`}>{q.name}</Link>
                     </th>
-                    <td>{q.status}</td>
+                    <td>
+                      {q.status}
+                      {q.kind === "screening" && <span className="c-status c-status-gold">screening</span>}
+                    </td>
+                    <td className="num">{q.gold_video_ids.length > 0 ? `${String(Math.round(q.gold_share * 100))} %` : "—"}</td>
                     <td className="num">{q.tasks}</td>
                     <td className="num">{q.open}</td>
                     <td className="num">{q.active}</td>
@@ -69,15 +75,23 @@ function NewQueueForm() {
   const [name, setName] = useState("");
   const [leaseMinutes, setLeaseMinutes] = useState(30);
   const [datasetId, setDatasetId] = useState<number | "">("");
+  const [goldIds, setGoldIds] = useState<number[]>([]);
+  const [goldPercent, setGoldPercent] = useState(10);
   const datasets = useQuery({ queryKey: ["datasets"], queryFn: api.datasets.list });
+  const gold = useGoldVideos();
   const create = useMutation({
     mutationFn: async () => {
-      const q = await refineApi.createQueue({ name: name.trim(), lease_seconds: leaseMinutes * 60 });
+      const q = await refineApi.createQueue({
+        name: name.trim(),
+        lease_seconds: leaseMinutes * 60,
+        ...(goldIds.length > 0 ? { gold_video_ids: goldIds, gold_share: goldPercent / 100 } : {}),
+      });
       const queued = datasetId === "" ? null : await refineApi.enqueue(q.id, { dataset_ids: [datasetId] });
       return { q, queued };
     },
     onSuccess: () => {
       setName("");
+      setGoldIds([]);
       return qc.invalidateQueries({ queryKey: queueKeys.all });
     },
   });
@@ -110,6 +124,35 @@ function NewQueueForm() {
           ))}
         </select>
       </label>
+      {gold.data && gold.data.length > 0 && (
+        <fieldset className="video-picker">
+          <legend>Gold videos (mixed in unseen, a video at a time)</legend>
+          <div className="video-picker-dataset">
+          <ul>
+            {gold.data.map((v) => (
+              <li key={v.video_id}>
+                <label>
+                  <input
+                    type="checkbox"
+                    checked={goldIds.includes(v.video_id)}
+                    onChange={(e) =>
+                      setGoldIds((ids) => (e.target.checked ? [...ids, v.video_id] : ids.filter((i) => i !== v.video_id)))
+                    }
+                  />
+                  {v.name} <span className="muted small">{v.dataset_name}</span>
+                </label>
+              </li>
+            ))}
+          </ul>
+          </div>
+        </fieldset>
+      )}
+      {goldIds.length > 0 && (
+        <label className="field">
+          Gold share (% of the videos a refiner starts)
+          <input type="number" min={1} max={100} value={goldPercent} onChange={(e) => setGoldPercent(Number(e.target.value))} />
+        </label>
+      )}
       {create.isError && <ErrorNotice error={create.error} />}
       {create.isSuccess && (
         <div className="notice notice-success" role="status">
