@@ -123,7 +123,8 @@ def next_(c: TestClient, queue: dict[str, Any]) -> Any:
 
 def test_a_simulated_crowd_start_is_near_the_truth_never_the_truth() -> None:
     clip = generate(5, 40, W, H, num_objects=1, points_per_object=8, background_points=4)
-    truth = np.concatenate([clip.target_points, (~clip.occluded)[..., None]], axis=2).astype(np.float32)
+    visible = (~clip.occluded)[..., None]
+    truth = np.concatenate([clip.target_points, visible], axis=2).astype(np.float32)
     errors, flips = [], []
     for row, gt in enumerate(truth):
         q = int(np.flatnonzero(gt[:, 2] > 0.5)[0])
