@@ -191,7 +191,7 @@ function NewScreeningForm() {
                   />
                   {v.name}{" "}
                   <span className="muted small">
-                    {v.tracks} tracks · {v.num_frames} frames
+                    {v.tracks} {v.tracks === 1 ? "track" : "tracks"} · {v.num_frames} frames
                   </span>
                 </label>
               </li>
