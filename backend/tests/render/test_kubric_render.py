@@ -10,6 +10,7 @@ the poses and the occlusions by hand.
 from __future__ import annotations
 
 import importlib.util
+import json
 import math
 import os
 import subprocess
@@ -500,6 +501,54 @@ def test_every_rendered_track_agrees_with_the_oracle(render: Render) -> None:
     assert expect.sure.mean() > 0.6
     wrong = np.argwhere(expect.sure & (visible != expect.visible))
     assert len(wrong) == 0, wrong[:10]
+
+
+# Run in the render Python: Blender's depth pass against the geometry, as JSON.
+DEPTH_PROBE = """
+import json, numpy as np
+from tracklabel.render import blender
+from tracklabel.render.scene import make_scene, surface_points
+from tracklabel.render.tracks import track_points
+scene = make_scene(5, 3, 96, 96)
+rendered, _ = blender.render(scene, samples=1)
+points = surface_points(scene)
+tracks = track_points(scene, points, rendered.depth)
+plane, euclid = [], []
+for k in range(scene.num_frames):
+    cam = scene.camera(k)
+    pos, nrm = scene.world_points(points, k)
+    for i in np.flatnonzero(tracks.visible[:, k]):
+        x, y = tracks.xy[i, k]
+        rd = float(rendered.depth[k, int(y), int(x)])
+        ray = cam.ray(np.array([[np.floor(x) + 0.5, np.floor(y) + 0.5]]))[0]
+        plane.append(rd - float(nrm[i] @ (pos[i] - cam.position)) / float(nrm[i] @ ray))
+        euclid.append(rd - float(np.linalg.norm(pos[i] - cam.position)))
+print(json.dumps({"plane": plane, "euclid": euclid}))
+"""
+
+
+@needs_blender
+def test_cycles_depth_is_planar_and_taken_at_the_pixel_centre() -> None:
+    """What tracks.py rests on: at a visible point's pixel, the depth pass holds the planar
+    depth of the point's own face along the ray through the pixel's centre (not the distance
+    to the camera, not from a jittered sample)."""
+    python = _render_python()
+    assert python is not None
+    backend = Path(tracklabel.__file__).resolve().parents[1]
+    done = subprocess.run(
+        [python, "-c", DEPTH_PROBE],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": str(backend)},
+        timeout=600,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    probe = json.loads(done.stdout.strip().splitlines()[-1])
+    plane, euclid = np.abs(probe["plane"]), np.abs(probe["euclid"])
+    assert len(plane) > 100
+    assert np.median(plane) < 1e-4 and (plane < 1e-3).mean() > 0.95, np.percentile(plane, [50, 95])
+    assert np.median(euclid) > 0.05  # the distance to the camera is another number
 
 
 @needs_blender
