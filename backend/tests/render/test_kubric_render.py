@@ -15,7 +15,6 @@ import math
 import os
 import subprocess
 import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -299,7 +298,6 @@ class Render:
     path: Path
     arrays: dict[str, np.ndarray]
     scene: Scene
-    seconds: float
     log: str
 
 
@@ -329,7 +327,6 @@ def render(tmp_path_factory: pytest.TempPathFactory) -> Render:
         "--samples",
         "8",
     ]
-    started = time.perf_counter()
     done = subprocess.run(
         [python, "-m", "tracklabel.cli", "kubric-render", str(out), *args],
         capture_output=True,
@@ -338,11 +335,10 @@ def render(tmp_path_factory: pytest.TempPathFactory) -> Render:
         timeout=600,
         check=False,
     )
-    seconds = time.perf_counter() - started
     assert done.returncode == 0, done.stderr[-3000:]
     with np.load(out) as f:
         arrays = {k: f[k] for k in f.files}
-    return Render(out, arrays, make_scene(SEED, FRAMES, SIZE, SIZE), seconds, done.stderr)
+    return Render(out, arrays, make_scene(SEED, FRAMES, SIZE, SIZE), done.stderr)
 
 
 def _anchor_row(r: Render) -> tuple[int, list[tuple[float, float, float]]]:
