@@ -80,6 +80,7 @@ export class PairView {
   private pointer: Point | null = null;
   private gestures: GestureState = { panning: false };
   private overlayFrame = 0;
+  private overlayDrawn = true;
   private disposed = false;
   private ready = false;
   private readonly listeners: Listeners = {
@@ -321,7 +322,9 @@ export class PairView {
     const ctx = this.octx;
     if (!ctx || this.disposed) return;
     ctx.setTransform(1, 0, 0, 1, 0, 0);
-    ctx.clearRect(0, 0, this.overlay.width, this.overlay.height);
+    // Clearing a clear canvas still makes the browser composite it again: only when drawn on.
+    if (this.overlayDrawn) ctx.clearRect(0, 0, this.overlay.width, this.overlay.height);
+    this.overlayDrawn = false;
     const bitmap = this.cur.currentBitmap;
     if (!this.loupeOn || !this.pointer || !bitmap || this.gestures.panning || this.modeValue !== "label") return;
     const at = this.cur.clientToVideo(this.pointer);
@@ -342,6 +345,7 @@ export class PairView {
       dpr,
       answer: a?.visible && a.x !== null && a.y !== null ? { x: a.x, y: a.y } : null,
     });
+    this.overlayDrawn = true;
   }
 }
 

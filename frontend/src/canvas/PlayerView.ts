@@ -1,3 +1,4 @@
+import { afterPaintLatest } from "./afterPaint";
 import { DecoderPool } from "./decoderPool";
 import { FrameCache, isAbortError, type FrameLoader, type Motion } from "./FrameCache";
 import { clampFrameIndex, clickAnswer, videoToCanvas, type Point, type Size } from "./geometry";
@@ -92,6 +93,11 @@ export class PlayerView {
   private pointer: Point | null = null;
   private gestures: GestureState = { panning: false };
   private overlayFrame = 0;
+  private readonly cursorAfterPaint = afterPaintLatest((index: number) => {
+    if (this.disposed || this.wanted !== index) return; // a later show() moved it already
+    void this.cache.setCursor(index).catch(() => undefined);
+  });
+  private overlayDrawn = true;
   private play: { start: number; startFrame: number; direction: 1 | -1; raf: number; k: number } | null = null;
   private playStats = { shown: 0, late: 0 };
   private disposed = false;
@@ -238,7 +244,8 @@ export class PlayerView {
     const cached = this.cache.get(index);
     if (cached) {
       this.paint(cached, index);
-      void this.cache.setCursor(index).catch(() => undefined);
+      // Moving the window (aborts, new fetches, evictions) waits until the frame is on screen.
+      this.cursorAfterPaint(index);
       return;
     }
     this.setWaiting(true);
@@ -472,7 +479,9 @@ export class PlayerView {
     const ctx = this.octx;
     if (!ctx || this.disposed) return;
     ctx.setTransform(1, 0, 0, 1, 0, 0);
-    ctx.clearRect(0, 0, this.overlay.width, this.overlay.height);
+    // Clearing a clear canvas still makes the browser composite it again: only when drawn on.
+    if (this.overlayDrawn) ctx.clearRect(0, 0, this.overlay.width, this.overlay.height);
+    this.overlayDrawn = false;
     const bitmap = this.view.currentBitmap;
     if (!this.loupeOn || !bitmap || this.gestures.panning || this.play) return;
     const dpr = this.view.dpr;
@@ -509,5 +518,6 @@ export class PlayerView {
       dpr,
       answer: visible ? point : null,
     });
+    this.overlayDrawn = true;
   }
 }
