@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import random
 import uuid
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -15,13 +16,14 @@ from fastapi.testclient import TestClient
 from sqlalchemy import func, select
 
 from tests.conftest import REFINER_PASSWORD, login
-from tests.gold.conftest import H, T, W, World
+from tests.gold.conftest import H, T, W, World, import_gold
 from tracklabel.auth import service as auth_service
 from tracklabel.auth.models import Role
 from tracklabel.db import Database
 from tracklabel.gold import assign, start
 from tracklabel.gold.models import GoldTrack, GoldVideo
 from tracklabel.media.models import Dataset, Video
+from tracklabel.media.storage import MediaStore
 from tracklabel.metrics.accuracy import track_accuracy
 from tracklabel.refine.models import RefineQueue
 from tracklabel.synth import generate
@@ -207,6 +209,13 @@ def test_each_queue_gets_its_own_copies_and_gold_tasks_sit_among_the_real(
             assert not np.array_equal(start_xy, gt[:, :2])
             seen = gt[:, 2] > 0.5
             assert float(np.hypot(*(start_xy[seen] - gt[seen, :2]).T).mean()) < 12.0
+    # The admin sees which videos are gold copies, and nothing that would tell them apart.
+    detail = admin_client.get(f"/api/refine/queues/{q['id']}").json()
+    gold_videos = {v for _t, v, g in tasks if g}
+    assert {v["video_id"]: v["gold"] for v in detail["videos"]} == {
+        v: v in gold_videos for _t, v, _g in tasks
+    }
+    assert detail["gold_warnings"] == []
     # A second enqueue places no gold twice.
     enqueue(admin_client, q, world.real_videos)
     assert len(queue_task_kinds(db, q["id"])) == len(tasks)
@@ -478,3 +487,16 @@ def test_the_quality_report_scores_each_refiner_on_gold_as_phase_2(
     assert one["visibility_accuracy"] == three["visibility_accuracy"] == 100.0
     # The queue copies' starting revisions are nobody's phase 1: only phase 2 is reported.
     assert [p["phase"] for p in report["phases"]] == [2]
+
+
+def test_the_queue_page_warns_of_what_would_tell_gold_apart(
+    admin_client: TestClient, world: World, db: Database, store: MediaStore, tmp_path: Path
+) -> None:
+    odd = import_gold(db, store, tmp_path, generate(3, 20, 128, 128), name="movi-0003", dataset="k")
+    q = make_queue(admin_client, gold_video_ids=[odd], gold_share=0.5)
+    enqueue(admin_client, q, world.real_videos)
+    warnings = admin_client.get(f"/api/refine/queues/{q['id']}").json()["gold_warnings"]
+    assert len(warnings) == 2, warnings
+    assert "it is 128×128, the real videos 256×192" in warnings[0]
+    assert "it has 20 frames, the real videos 12" in warnings[0]
+    assert "'movi-0003': refiners are shown its name" in warnings[1]

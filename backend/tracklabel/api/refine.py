@@ -78,6 +78,8 @@ class RefineVideoProgressOut(BaseModel):
     active: int
     done: int
     phase3: int
+    # A copy of a gold video (admins only see this).
+    gold: bool
 
 
 class RefinerProgressOut(BaseModel):

@@ -116,6 +116,7 @@ class VideoProgress:
     active: int
     done: int
     phase3: int
+    gold: bool = False  # a gold copy (the admin's view only)
 
 
 @dataclass
@@ -170,6 +171,9 @@ def queue_progress(session: Session, queue: RefineQueue) -> QueueProgress:
         elif lease.task_id in live_tasks:
             rp.active += 1
     vs = list(videos.values())
+    gold = gold_repository.gold_videos_by_id(session, list(videos))
+    for v in vs:
+        v.gold = v.video_id in gold
     return QueueProgress(
         queue,
         tasks=len(tasks),

@@ -151,6 +151,8 @@ export interface QueueDetail extends RefineQueue {
     active: number;
     done: number;
     phase3: number;
+    /** A copy of a gold video. */
+    gold: boolean;
   }[];
   refiners: { user_id: number; name: string; active: number; submitted: number }[];
   /** What could still let a refiner tell the gold videos apart (size, rate, length, name). */

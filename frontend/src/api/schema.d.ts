@@ -2476,6 +2476,8 @@ export interface components {
             challenging: boolean;
             /** Done */
             done: number;
+            /** Gold */
+            gold: boolean;
             /** Name */
             name: string;
             /** Open */

@@ -93,7 +93,10 @@ export function QueuePage() {
               <tbody>
                 {q.videos.map((v) => (
                   <tr key={v.video_id}>
-                    <th scope="row">{v.name}</th>
+                    <th scope="row">
+                      {v.name}
+                      {v.gold && <span className="c-status c-status-gold">gold</span>}
+                    </th>
                     <td className="num">{v.tasks}</td>
                     <td className="num">{v.open}</td>
                     <td className="num">{v.active}</td>

@@ -126,7 +126,8 @@ function NewQueueForm() {
       </label>
       {gold.data && gold.data.length > 0 && (
         <fieldset className="video-picker">
-          <legend>Gold videos (mixed in unseen, a video at a time)</legend>
+          <legend>Gold videos</legend>
+          <p className="c-hint">mixed in unseen, a whole video at a time, at the gold share</p>
           <div className="video-picker-dataset">
           <ul>
             {gold.data.map((v) => (
