@@ -288,7 +288,11 @@ for (const size of [
     for (let t = 0; t < START; t += 5) await page.keyboard.press("Shift+D");
     await waitFrame(page, PLAYER, START);
     await page.waitForTimeout(1000);
+    // BENCH_PLAYER_TRACE=<dir>: a Chromium performance trace of the player's warm steps.
+    const traceDir = process.env.BENCH_PLAYER_TRACE;
+    if (traceDir) await browser.startTracing(page, { path: `${traceDir}/player-${String(size.height)}.json`, screenshots: false });
     const player = await stepRun(page, PLAYER);
+    if (traceDir) await browser.stopTracing();
 
     // 2. Cold jumps: timeline clicks to frames far from everything loaded so far.
     const timeline = page.locator("canvas.timeline-canvas");
@@ -355,9 +359,11 @@ for (const size of [
     await page.keyboard.press("Home");
     await waitFrame(page, PLAYER, 0);
     await page.waitForTimeout(1500);
+    if (traceDir) await browser.startTracing(page, { path: `${traceDir}/hold-${String(size.height)}.json`, screenshots: false });
     const forward = await hold(page, "d", 0, FRAMES - 1);
     await page.waitForTimeout(1000);
     const backward = await hold(page, "a", FRAMES - 1, 0);
+    if (traceDir) await browser.stopTracing();
     const maxCached = Number(await page.locator(PLAYER).getAttribute("data-cached"));
     const heapPeak = await heap.stop();
     await page.close();
@@ -377,7 +383,9 @@ for (const size of [
     await bare.goto(`/__bench/bare?${q.toString()}`);
     await expect(bare.locator("body")).toHaveAttribute("data-ready", "true", { timeout: 120_000 });
     await bare.waitForTimeout(500);
+    if (traceDir) await browser.startTracing(bare, { path: `${traceDir}/bare-${String(size.height)}.json`, screenshots: false });
     const base = await stepRun(bare, "#c");
+    if (traceDir) await browser.stopTracing();
     await context.close();
 
     const ratio = percentile(player.one, 95) / percentile(base.one, 95);

@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import { FrameCache } from "./FrameCache";
-import { DEFAULT_BUDGET_BYTES, framesForBudget } from "./PlayerView";
+import { DEFAULT_BUDGET_BYTES, decoderWorkers, framesForBudget } from "./PlayerView";
 
 describe("the player's bound on decoded frames", () => {
   it.each([
@@ -19,5 +19,16 @@ describe("the player's bound on decoded frames", () => {
     expect(cache.capacity).toBe(frames);
     expect(cache.capacity * width * height * 4).toBeLessThanOrEqual(DEFAULT_BUDGET_BYTES);
     cache.dispose();
+  });
+});
+
+describe("the player's decoding workers", () => {
+  it.each([
+    [1, 1],
+    [2, 1],
+    [3, 2],
+    [16, 2],
+  ])("on %i cores: %i (a core is left to the page and the compositor)", (cores, workers) => {
+    expect(decoderWorkers(cores)).toBe(workers);
   });
 });

@@ -66,6 +66,14 @@ const SPARE_FRAMES = 2;
 const LOUPE_DIAMETER_CSS = 170;
 const LOUPE_MIN_PIXEL_CSS = 12;
 
+/**
+ * Decoding workers: one core is left to the page and the compositor (on two cores a second
+ * decoder made every step wait for a core while prefetching), at most two.
+ */
+export function decoderWorkers(cores = typeof navigator === "undefined" ? 2 : navigator.hardwareConcurrency || 2): number {
+  return Math.max(1, Math.min(2, cores - 1));
+}
+
 export function framesForBudget(video: Size, budgetBytes: number): number {
   const per = Math.max(1, video.width * video.height * 4);
   // The window, plus the cursor's frame, the frame on screen and the spares (FrameCache.capacity).
@@ -142,7 +150,7 @@ export class PlayerView {
     let load = options.load;
     if (!load) {
       if (!options.frameUrl) throw new Error("PlayerView needs `load` or `frameUrl`");
-      this.pool = new DecoderPool(options.frameUrl, 2);
+      this.pool = new DecoderPool(options.frameUrl, decoderWorkers());
       load = this.pool.load;
     } else {
       this.pool = null;
