@@ -1,4 +1,3 @@
-import type { FrameBitmap } from "./FrameView";
 import {
   DEFAULT_ZOOM_LIMITS,
   backingStoreSize,
@@ -20,12 +19,15 @@ import {
   type ZoomState,
 } from "./geometry";
 
+/** What a view draws: a decoded frame (an ImageBitmap in the app, a canvas in tests). */
+export type FrameBitmap = CanvasImageSource & { width: number; height: number };
+
 /** Draws marks over the frame, in canvas px (vp maps video px there). */
 export type Decorate = (ctx: CanvasRenderingContext2D, vp: Viewport, dpr: number) => void;
 
 /**
- * One frame bitmap in a <canvas> with wheel-style zoom and pan, devicePixelRatio-aware. Like
- * FrameView it exposes what it shows for tests and tools: `data-frame` (index drawn; absent while
+ * One frame bitmap in a <canvas> with wheel-style zoom and pan, devicePixelRatio-aware. It
+ * exposes what it shows for tests and tools: `data-frame` (index drawn; absent while
  * the frame is loading), `data-scale`, `data-offset-x`, `data-offset-y` (canvas = video × scale +
  * offset, backing-store px), the same in CSS px of the canvas box (`data-css-scale-x/y`,
  * `data-css-offset-x/y`), `data-zoom` and `data-video-width/height`. All coordinate maths goes

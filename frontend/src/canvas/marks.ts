@@ -1,4 +1,4 @@
-import type { FrameBitmap } from "./FrameView";
+import type { FrameBitmap } from "./ZoomView";
 import { loupeSource, pixelAt, videoToCanvas, type Point, type Size, type Viewport } from "./geometry";
 
 /**

@@ -1,6 +1,6 @@
 import { describe, expect, it, vi } from "vitest";
 import { FrameStage } from "./FrameStage";
-import { FrameView } from "./FrameView";
+import { ZoomView } from "./ZoomView";
 
 /** A canvas stand-in: records drawImage calls, has a CSS box and a dataset. */
 function fakeCanvas(cssWidth: number, cssHeight: number) {
@@ -27,10 +27,10 @@ function fakeCanvas(cssWidth: number, cssHeight: number) {
 
 const bitmap = (width: number, height: number, tag = 0) => ({ width, height, tag }) as unknown as ImageBitmap;
 
-describe("FrameView", () => {
+describe("ZoomView (fitted, before any zoom)", () => {
   it("sizes the backing store to the CSS box and draws the frame fitted and centred", () => {
     const { canvas, draws } = fakeCanvas(800, 600);
-    const view = new FrameView(canvas, { width: 640, height: 360 });
+    const view = new ZoomView(canvas, { width: 640, height: 360 });
     expect([canvas.width, canvas.height]).toEqual([800, 600]);
     view.draw(bitmap(640, 360), 12);
     // scale 1.25 → 800 × 450, centred vertically: offset (0, 75)
@@ -48,7 +48,7 @@ describe("FrameView", () => {
 
   it("maps a click back to video pixels", () => {
     const { canvas } = fakeCanvas(800, 600);
-    const view = new FrameView(canvas, { width: 640, height: 360 });
+    const view = new ZoomView(canvas, { width: 640, height: 360 });
     expect(view.clientToVideo({ x: 400, y: 300 })).toEqual({ x: 320, y: 180 });
     expect(view.clientToVideo({ x: 0, y: 75 })).toEqual({ x: 0, y: 0 });
   });
@@ -57,7 +57,7 @@ describe("FrameView", () => {
     vi.stubGlobal("window", { devicePixelRatio: 2 });
     try {
       const { canvas, draws } = fakeCanvas(400, 300);
-      const view = new FrameView(canvas, { width: 640, height: 480 });
+      const view = new ZoomView(canvas, { width: 640, height: 480 });
       expect([canvas.width, canvas.height]).toEqual([800, 600]);
       view.draw(bitmap(640, 480), 0);
       expect(draws.at(-1)).toEqual([0, 0, 640, 480, 0, 0, 800, 600]);
@@ -70,7 +70,7 @@ describe("FrameView", () => {
 
   it("keeps the previous frame when a bitmap was closed under it", () => {
     const { canvas, ctx } = fakeCanvas(100, 100);
-    const view = new FrameView(canvas, { width: 100, height: 100 });
+    const view = new ZoomView(canvas, { width: 100, height: 100 });
     view.draw(bitmap(100, 100), 1);
     ctx.drawImage.mockImplementationOnce(() => {
       throw new DOMException("closed", "InvalidStateError");
