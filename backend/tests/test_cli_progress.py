@@ -125,29 +125,25 @@ def test_every_long_command_draws_a_bar(cli_env: None, tmp_path: Path) -> None:
 
 def test_without_a_terminal_progress_is_lines(cli_env: None, tmp_path: Path) -> None:
     clip = write_video(tmp_path / "clip.avi", 8, 96, 64)
-    env = {**os.environ, "TRACKLABEL_PROGRESS_EVERY": "0"}
-    done = subprocess.run(
-        [EXE, "ingest", str(clip), "--dataset", "lines"],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
-    assert done.returncode == 0, done.stderr
+
+    def ingest(dataset: str, every: str) -> subprocess.CompletedProcess[str]:
+        env = {**os.environ, "TRACKLABEL_PROGRESS_EVERY": every}
+        done = subprocess.run(
+            [EXE, "ingest", str(clip), "--dataset", dataset],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=300,
+            check=False,
+        )
+        assert done.returncode == 0, done.stderr
+        return done
+
+    done = ingest("lines", "0")
     lines = [ln for ln in done.stderr.splitlines() if ln.startswith("ingest clip.avi: ")]
     assert [ln.split(": ")[1].split(" ")[0] for ln in lines] == [f"{n}/8" for n in range(1, 9)]
     assert "\x1b[" not in done.stderr  # no control codes in a log
     # By default a line comes at most every 10 s: a short command prints only its result.
-    env["TRACKLABEL_PROGRESS_EVERY"] = "10"
-    done = subprocess.run(
-        [EXE, "ingest", str(clip), "--dataset", "quiet"],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
-    assert done.returncode == 0, done.stderr
+    done = ingest("quiet", "10")
     printed = [ln for ln in done.stderr.splitlines() if ln.strip()]
     assert len(printed) == 1 and printed[0].startswith("ingested clip (id "), done.stderr

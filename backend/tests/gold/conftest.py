@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -137,3 +138,13 @@ def world(db: Database, store: MediaStore, tmp_path: Path) -> World:
         for i in range(2)
     ]
     return World(real_videos, real_tracks, gold, fresh)
+
+
+def json_shape(value: Any) -> Any:
+    """The JSON's shape: keys and value types, recursively (list items: their shapes' union),
+    to compare what a client receives for gold and for real work."""
+    if isinstance(value, dict):
+        return {k: json_shape(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return sorted({repr(json_shape(v)) for v in value})
+    return type(value).__name__

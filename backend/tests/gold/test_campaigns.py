@@ -14,7 +14,7 @@ from fastapi.testclient import TestClient
 from sqlalchemy import select, update
 
 from tests import factories
-from tests.gold.conftest import GoldSetup, import_gold
+from tests.gold.conftest import GoldSetup, import_gold, json_shape
 from tests.phase1.test_api import next_, worker
 from tracklabel.db import Database
 from tracklabel.gold import assign
@@ -134,15 +134,6 @@ def test_warnings_name_what_would_give_gold_away(
     assert "it has 30 frames, the real videos 12" in warning
 
 
-def _shape(value: Any) -> Any:
-    """The JSON's shape: keys and value types, recursively (list items: their shapes' union)."""
-    if isinstance(value, dict):
-        return {k: _shape(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return sorted({repr(_shape(v)) for v in value})
-    return type(value).__name__
-
-
 def test_a_worker_cannot_tell_a_gold_assignment_from_a_real_one(
     admin_client: TestClient, gold_setup: GoldSetup, db: Database, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -182,7 +173,7 @@ def test_a_worker_cannot_tell_a_gold_assignment_from_a_real_one(
     for a in (gold, real):
         bbox = a["query"].pop("bbox")
         assert bbox is None or (len(bbox) == 4 and all(isinstance(v, float) for v in bbox))
-    assert _shape(gold) == _shape(real)
+    assert json_shape(gold) == json_shape(real)
     assert set(rg.headers) == set(rr.headers)
     fg, fr = frames[True], frames[False]
     assert fg.status_code == fr.status_code == 200

@@ -16,7 +16,7 @@ from fastapi.testclient import TestClient
 from sqlalchemy import func, select
 
 from tests.conftest import REFINER_PASSWORD, login
-from tests.gold.conftest import H, T, W, World, import_gold
+from tests.gold.conftest import H, T, W, World, import_gold, json_shape
 from tracklabel.auth import service as auth_service
 from tracklabel.auth.models import Role
 from tracklabel.db import Database
@@ -348,15 +348,6 @@ def test_refused_gold_choices_store_nothing(
 # ---- what a refiner sees ------------------------------------------------------------------
 
 
-def _shape(value: Any) -> Any:
-    """The JSON's shape: keys and value types, recursively (list items: their shapes' union)."""
-    if isinstance(value, dict):
-        return {k: _shape(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return sorted({repr(_shape(v)) for v in value})
-    return type(value).__name__
-
-
 def test_a_refiner_cannot_tell_gold_from_real(
     admin_client: TestClient, app: FastAPI, world: World, db: Database
 ) -> None:
@@ -381,7 +372,7 @@ def test_a_refiner_cannot_tell_gold_from_real(
         bbox = a["query"].pop("bbox")
         assert bbox is None or (len(bbox) == 4 and all(isinstance(v, float) for v in bbox))
         assert a["query"].pop("kind") in {"manual", "random", "background", "gradient"}
-    assert _shape(gold) == _shape(real)
+    assert json_shape(gold) == json_shape(real)
     assert gold["queue"] == real["queue"]
     assert {k: gold["video"][k] for k in ("width", "height", "num_frames", "fps")} == {
         k: real["video"][k] for k in ("width", "height", "num_frames", "fps")
@@ -404,7 +395,7 @@ def test_a_refiner_cannot_tell_gold_from_real(
         assert len(fg.headers["etag"]) == len(fr.headers["etag"])
     # The refiner's home lists the work alike.
     items = c.get("/api/refine/home").json()["items"]
-    assert {_shape(i) == _shape(items[0]) for i in items} == {True}
+    assert {json_shape(i) == json_shape(items[0]) for i in items} == {True}
     # Nothing about videos, datasets or tracks beyond the assignment: those are admins'.
     for url in (
         "/api/datasets",

@@ -186,16 +186,7 @@ def _gold_tasks(
             crowd.get(g.source_row),
             answers,
         )
-        tasks.append(
-            Task(
-                kind="phase2",
-                queue_id=queue.id,
-                track_id=track.id,
-                frames=[],
-                slots=1,
-                base_revision_id=revision.id,
-            )
-        )
+        tasks.append(Task.refinement("phase2", queue.id, track.id, revision.id))
     # The order real tasks of a video have: by query frame, then track (refine.repository).
     frame = {t.id: q.frame for _g, t, q in repository.gold_tracks_of_video(session, video.id)}
     return sorted(tasks, key=lambda t: (frame[t.track_id], t.track_id))

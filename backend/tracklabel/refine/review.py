@@ -192,13 +192,11 @@ def _return_to_refiner(
         raise Conflict("the refiner of this track is unknown: nobody to return it to")
     session.add(event)
     session.flush()
-    task = Task(
-        kind=last.kind,
-        queue_id=last.queue_id,
-        track_id=track.id,
-        frames=[],
-        slots=1,
-        base_revision_id=revision.id,
+    task = Task.refinement(
+        last.kind,
+        last.queue_id,
+        track.id,
+        revision.id,
         assignee_id=refiner,
         review_event_id=event.id,
     )

@@ -196,14 +196,7 @@ def enqueue(
         new.append(
             (
                 video.id,
-                Task(
-                    kind="phase2",
-                    queue_id=queue.id,
-                    track_id=track.id,
-                    frames=[],
-                    slots=1,
-                    base_revision_id=track.head_revision_id,
-                ),
+                Task.refinement("phase2", queue.id, track.id, track.head_revision_id),
             )
         )
         result.queued += 1
@@ -682,14 +675,8 @@ def _copy_as_refined(
 def _queue_phase3(
     session: Session, task: Task, result: TrackRevision, refiner_id: int | None
 ) -> Task:
-    phase3 = Task(
-        kind="phase3",
-        queue_id=task.queue_id,
-        track_id=task.track_id,
-        frames=[],
-        slots=1,
-        base_revision_id=result.id,
-        excluded_user_id=refiner_id,
+    phase3 = Task.refinement(
+        "phase3", task.queue_id, task.track_id, result.id, excluded_user_id=refiner_id
     )
     session.add(phase3)
     session.flush()

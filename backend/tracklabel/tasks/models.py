@@ -59,6 +59,32 @@ class Task(Base):
     )
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
 
+    @classmethod
+    def refinement(
+        cls,
+        kind: str,
+        queue_id: int | None,
+        track_id: int,
+        base_revision_id: int | None,
+        *,
+        assignee_id: int | None = None,
+        excluded_user_id: int | None = None,
+        review_event_id: int | None = None,
+    ) -> Task:
+        """A phase-2 or phase-3 task of a refinement queue: the one shape every such task has,
+        real or gold, so that nothing in a task tells them apart."""
+        return cls(
+            kind=kind,
+            queue_id=queue_id,
+            track_id=track_id,
+            frames=[],
+            slots=1,
+            base_revision_id=base_revision_id,
+            assignee_id=assignee_id,
+            excluded_user_id=excluded_user_id,
+            review_event_id=review_event_id,
+        )
+
 
 class Lease(Base):
     """A time-limited claim of a task by one user; an expired lease returns the task."""
