@@ -22,6 +22,8 @@ if TYPE_CHECKING:
     from rich.progress import Progress
 
     from tracklabel.db import Database
+    from tracklabel.media.staging import StagingQueue
+    from tracklabel.media.storage import MediaStore
     from tracklabel.settings import Settings
 
 app = typer.Typer(
@@ -61,11 +63,11 @@ def _settings() -> Settings:
 
 
 @contextmanager
-def open_db() -> Iterator[tuple[Settings, Database]]:
+def open_db(settings: Settings | None = None) -> Iterator[tuple[Settings, Database]]:
     from tracklabel import migrate
     from tracklabel.db import Database
 
-    settings = _settings()
+    settings = settings or _settings()
     db = Database(settings.database_url)
     try:
         with db.engine.connect() as conn:
@@ -134,24 +136,47 @@ def ingest(
     """Decode videos or frame folders into a dataset."""
     from rich.progress import TaskID
 
-    from tracklabel.media import service as media_service
+    from tracklabel.media import staging
     from tracklabel.media.storage import MediaStore
 
     if name is not None and len(paths) > 1:
         raise fail("--name can only be used with a single path")
-    with open_db() as (settings, db), domain_errors():
-        store = MediaStore(settings.media_root)
-        options = media_service.IngestOptions.from_settings(settings)
+    settings = _settings()
+    store = MediaStore(settings.media_root)
+    options = staging.IngestOptions.from_settings(settings)
+    with progress_bar() as bar:
+        jobs = []
         for path in paths:
-            with db.session() as session, progress_bar() as bar:
-                task = bar.add_task(f"ingest {path.name}", total=None)
+            task = bar.add_task(f"ingest {path.name}", total=None)
 
-                def report(done: int, total: int | None, task: TaskID = task) -> None:
-                    bar.update(task, completed=done, total=total)
+            def report(done: int, total: int | None, task: TaskID = task) -> None:
+                bar.update(task, completed=done, total=total)
 
-                result = media_service.ingest_into_named(
-                    session, store, dataset, path, options, name=name, fps=fps, progress=report
-                )
+            jobs.append(staging.StageJob(path, name=name, fps=fps, progress=report))
+        # Decoding starts now, while the database layer is imported and opened (a third of
+        # a second or more); every name is checked before a video's frames are awaited.
+        with staging.StagingQueue(store, options, jobs) as queue:
+            _ingest_staged(settings, store, queue, dataset, as_json)
+
+
+def _ingest_staged(
+    settings: Settings,
+    store: MediaStore,
+    queue: StagingQueue,
+    dataset: str,
+    as_json: bool,
+) -> None:
+    from tracklabel.media import service as media_service
+    from tracklabel.media.staging import default_video_name
+
+    with open_db(settings) as (_, db), domain_errors():
+        for index, job in enumerate(queue.jobs):
+            with db.session() as session:
+                video_name = job.name or default_video_name(job.source.name)
+                media_service.check_ingest_target(session, dataset, video_name)
+            frames = queue.take(index)
+            with db.session() as session:
+                result = media_service.add_into_named(session, store, dataset, frames)
             v = result.video
             for warning in result.warnings:
                 err.print(f"[yellow]warning:[/] {warning}", highlight=False, soft_wrap=True)

@@ -4,14 +4,18 @@ from __future__ import annotations
 
 from functools import lru_cache
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 from pydantic import Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
-from tracklabel.auth.throttle import LoginPolicy
 from tracklabel.media.images import DEFAULT_MAX_FRAME_PIXELS, DEFAULT_MAX_FRAMES
-from tracklabel.phase1.entries import EntryLimits
+
+# Settings are read by every command: nothing imported here may load SQLAlchemy (the CLI's
+# ingest starts decoding before it imports the database layer; tests/test_cli_imports.py).
+if TYPE_CHECKING:
+    from tracklabel.auth.throttle import LoginPolicy
+    from tracklabel.phase1.entries import EntryLimits
 
 # Known publicly (it is in the source), so it is only acceptable while developing.
 DEFAULT_SECRET = "tracklabel-development-secret-change-me"
@@ -101,6 +105,8 @@ class Settings(BaseSettings):
 
     @property
     def login_policy(self) -> LoginPolicy:
+        from tracklabel.auth.throttle import LoginPolicy
+
         return LoginPolicy(
             self.login_failures_per_account,
             self.login_failures_per_address,
@@ -109,6 +115,8 @@ class Settings(BaseSettings):
 
     @property
     def entry_limits(self) -> EntryLimits:
+        from tracklabel.phase1.entries import EntryLimits
+
         return EntryLimits(self.entries_per_address, self.entry_window_seconds)
 
     @property

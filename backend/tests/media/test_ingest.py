@@ -26,7 +26,7 @@ from tests.videos import (
 from tracklabel import cli
 from tracklabel.db import Database
 from tracklabel.errors import Conflict
-from tracklabel.media import service
+from tracklabel.media import service, staging
 from tracklabel.media.models import Dataset, Video
 from tracklabel.media.storage import MediaStore
 from tracklabel.settings import Settings
@@ -199,7 +199,7 @@ def test_a_failed_commit_removes_published_frames(
     store,
     tmp_path: Path,  # type: ignore[no-untyped-def]
 ) -> None:
-    from tracklabel.media import service
+    from tracklabel.media import service, staging
 
     src = write_video(tmp_path / "a.avi", 4)
     options = service.IngestOptions(90, 10**9)
@@ -316,6 +316,23 @@ def test_cli_refuses_an_unmigrated_database(
         get_settings.cache_clear()
 
 
+def _ingest_staged(
+    db: Database, store: MediaStore, dataset: str, jobs: list[staging.StageJob]
+) -> list[service.IngestResult]:
+    """What `tracklabel ingest` does: decode in the queue, check names, then write."""
+    options = service.IngestOptions(90, 10**9)
+    results = []
+    with staging.StagingQueue(store, options, jobs) as queue:
+        for index, job in enumerate(queue.jobs):
+            with db.session() as s:
+                name = job.name or service.default_video_name(job.source.name)
+                service.check_ingest_target(s, dataset, name)
+            frames = queue.take(index)
+            with db.session() as s:
+                results.append(service.add_into_named(s, store, dataset, frames))
+    return results
+
+
 def test_ingest_into_a_new_dataset_writes_only_after_decoding(
     db: Database, store: MediaStore, tmp_path: Path
 ) -> None:
@@ -329,15 +346,88 @@ def test_ingest_into_a_new_dataset_writes_only_after_decoding(
         dbutil.assert_writable_now(path)
         checked.append(done)
 
-    options = service.IngestOptions(90, 10**9)
-    with db.session() as s:
-        result = service.ingest_into_named(s, store, "new-one", src, options, progress=progress)
-        assert result.video.num_frames == 12
+    [result] = _ingest_staged(db, store, "new-one", [staging.StageJob(src, progress=progress)])
+    assert result.video.num_frames == 12
     assert checked and checked[-1] == 12
     with db.session() as s:
         assert s.scalar(select(func.count()).select_from(Dataset)) == 1
-    # Into the existing dataset now; the same name again is a conflict before any decoding.
+    # Into the existing dataset now; the same name again is a conflict, and its frames go.
+    _ingest_staged(db, store, "new-one", [staging.StageJob(src, name="second")])
+    with pytest.raises(Conflict):
+        _ingest_staged(db, store, "new-one", [staging.StageJob(src, name="second")])
+    assert video_count(db) == 2
+    assert not any((store.root / "staging").iterdir())
+    assert len(list((store.root / "videos").iterdir())) == 2
+
+
+def test_a_failing_command_stops_the_decoding_and_leaves_no_staged_frames(
+    db: Database, store: MediaStore, tmp_path: Path
+) -> None:
+    """Three paths, the second a name already taken: the first is ingested, the second's
+    frames are removed, the third's decoding is stopped (or its frames removed)."""
+    a = write_video(tmp_path / "a.avi", 6, 96, 64)
+    long = write_video(tmp_path / "long.avi", 400, 96, 64)
+    _ingest_staged(db, store, "ds", [staging.StageJob(a, name="taken")])
+    seen: list[int] = []
+    jobs = [
+        staging.StageJob(a),
+        staging.StageJob(a, name="taken"),
+        staging.StageJob(long, progress=lambda done, total: seen.append(done)),
+    ]
+    with pytest.raises(Conflict, match="already has a video named 'taken'"):
+        _ingest_staged(db, store, "ds", jobs)
     with db.session() as s:
-        service.ingest_into_named(s, store, "new-one", src, options, name="second")
-    with db.session() as s, pytest.raises(Conflict):
-        service.ingest_into_named(s, store, "new-one", src, options, name="second")
+        names = sorted(v.name for v in s.scalars(select(Video)))
+    assert names == ["a", "taken"]
+    assert not any((store.root / "staging").iterdir())
+    assert len(list((store.root / "videos").iterdir())) == 2
+    assert len(seen) < 400  # the third video was not decoded to its end
+
+
+def test_cli_ingest_starts_decoding_before_it_imports_the_database_layer(
+    cli_env: Settings, tmp_path: Path
+) -> None:
+    """The import of SQLAlchemy and the models (a third of a second or more) overlaps the
+    decoding: when SQLAlchemy is first imported, the decoding thread is already running."""
+    src = write_video(tmp_path / "a.avi", 30, 160, 120)
+    probe = f"""
+import json, sys, threading
+seen = {{}}
+class Watch:
+    def find_spec(self, name, path=None, target=None):
+        if name == "sqlalchemy" and "threads" not in seen:
+            seen["threads"] = [t.name for t in threading.enumerate()]
+        return None
+sys.meta_path.insert(0, Watch())
+from tracklabel.cli import app
+try:
+    app(["ingest", {str(src)!r}, "--dataset", "overlap", "--json"], prog_name="tracklabel")
+except SystemExit as exc:
+    seen["exit"] = exc.code
+print(json.dumps(seen))
+"""
+    done = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, check=False
+    )
+    lines = done.stdout.splitlines()
+    assert json.loads(lines[0])["num_frames"] == 30, done.stderr
+    seen = json.loads(lines[-1])
+    assert seen["exit"] in (0, None), done.stderr
+    assert any(n.startswith(staging.StagingQueue.THREAD_NAME) for n in seen["threads"]), seen
+
+
+def test_cli_failures_leave_nothing_staged(cli_env: Settings, tmp_path: Path, db: Database) -> None:
+    src = write_video(tmp_path / "a.avi", 8, 96, 64)
+    bad = tmp_path / "bad.avi"
+    bad.write_bytes(b"not a video at all")
+    runner = CliRunner()
+    assert runner.invoke(cli.app, ["ingest", str(src), "--dataset", "ds"]).exit_code == 0
+    again = runner.invoke(cli.app, ["ingest", str(src), str(src), "--dataset", "ds"])
+    assert again.exit_code == 1
+    assert "already has a video named 'a'" in again.stderr
+    broken = runner.invoke(cli.app, ["ingest", str(bad), str(src), "--dataset", "other"])
+    assert broken.exit_code == 1
+    assert "bad.avi is not a video OpenCV can decode" in " ".join(broken.stderr.split())
+    staged = cli_env.media_root / "staging"
+    assert list(staged.iterdir()) == []
+    assert video_count(db) == 1

@@ -59,6 +59,7 @@ from tracklabel.export.import_store import (
     write_png_frames,
 )
 from tracklabel.media import service as media_service
+from tracklabel.media import staging
 from tracklabel.media.images import size_problem
 from tracklabel.media.service import StoredFrames
 from tracklabel.media.storage import MediaStore
@@ -105,7 +106,7 @@ def _check_name(name: object) -> str:
     # Names become folder and file names of later exports (as ITTO folder names are).
     if not isinstance(name, str):
         raise _bad(f"video name {name!r} is not a string but {type(name).__name__}")
-    ok = media_service.NAME_RE.match(name) and name not in {".", ".."} and name == name.strip()
+    ok = staging.NAME_RE.match(name) and name not in {".", ".."} and name == name.strip()
     if not ok:
         raise _bad(
             f"video name {name!r} cannot be used (1–128 characters, no slashes or control "

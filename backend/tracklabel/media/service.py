@@ -3,73 +3,30 @@
 from __future__ import annotations
 
 import logging
-import re
-import shutil
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from sqlalchemy.orm import Session
 
 from tracklabel.auth.models import Role, User
 from tracklabel.db import on_rollback
-from tracklabel.errors import Conflict, Forbidden, InvalidInput, NotFound, PayloadTooLarge
-from tracklabel.media import repository
-from tracklabel.media.decode import (
-    Decoded,
-    DecodeError,
-    FrameOptions,
-    Progress,
-    decode_any,
-)
-from tracklabel.media.images import DEFAULT_MAX_FRAME_PIXELS, DEFAULT_MAX_FRAMES
+from tracklabel.errors import Conflict, Forbidden, NotFound
+from tracklabel.media import repository, staging
+from tracklabel.media.decode import Progress
 from tracklabel.media.models import Dataset, Video
+from tracklabel.media.staging import IngestOptions as IngestOptions
+from tracklabel.media.staging import StoredFrames as StoredFrames
+from tracklabel.media.staging import check_name as check_name
+from tracklabel.media.staging import default_video_name
 from tracklabel.media.storage import MediaStore
 
-if TYPE_CHECKING:
-    from tracklabel.settings import Settings
-
 log = logging.getLogger(__name__)
-
-NAME_RE = re.compile(r"^[^\x00-\x1f/\\]{1,128}$")
-
-
-@dataclass(frozen=True)
-class IngestOptions:
-    jpeg_quality: int
-    max_bytes: int
-    max_frame_pixels: int = DEFAULT_MAX_FRAME_PIXELS
-    max_frames: int = DEFAULT_MAX_FRAMES
-    frame_format: str = "jpeg"  # of frames Tracklabel encodes (see decode.FrameOptions)
-
-    @classmethod
-    def from_settings(cls, settings: Settings) -> IngestOptions:
-        return cls(
-            settings.jpeg_quality,
-            settings.max_upload_bytes,
-            settings.max_frame_pixels,
-            settings.max_frames,
-            settings.frame_format,
-        )
-
-    @property
-    def frames(self) -> FrameOptions:
-        return FrameOptions(
-            self.jpeg_quality, self.max_frame_pixels, self.max_frames, self.frame_format
-        )
 
 
 @dataclass
 class IngestResult:
     video: Video
     warnings: list[str]
-
-
-def check_name(name: str, what: str) -> str:
-    name = name.strip()
-    if not NAME_RE.match(name):
-        raise InvalidInput(f"{what} {name!r} is not a valid name (1–128 characters, no slashes)")
-    return name
 
 
 def check_new_dataset_name(session: Session, name: str) -> str:
@@ -108,27 +65,6 @@ def get_video(session: Session, video_id: int) -> Video:
     return video
 
 
-def _source_size(source: Path) -> int:
-    if source.is_dir():
-        return sum(p.stat().st_size for p in source.iterdir() if p.is_file())
-    return source.stat().st_size
-
-
-def default_video_name(source_name: str) -> str:
-    stem = Path(source_name).stem if not source_name.endswith("/") else source_name.rstrip("/")
-    return stem or "video"
-
-
-@dataclass
-class StoredFrames:
-    """A decoded video whose frames are in the media store, not yet a row (``add_video``)."""
-
-    key: str
-    name: str
-    source_name: str
-    decoded: Decoded
-
-
 def ingest(
     session: Session,
     store: MediaStore,
@@ -157,27 +93,28 @@ def ingest(
     return add_video(session, dataset, frames)
 
 
-def ingest_into_named(
-    session: Session,
-    store: MediaStore,
-    dataset_name: str,
-    source: Path,
-    options: IngestOptions,
-    *,
-    name: str | None = None,
-    fps: float | None = None,
-    progress: Progress | None = None,
-) -> IngestResult:
-    """``ingest`` into the dataset called ``dataset_name``, created if new, writing to the
-    database only once the video is decoded (the CLI: on SQLite, nobody waits for its decoding)."""
+def check_ingest_target(session: Session, dataset_name: str, video_name: str) -> Dataset | None:
+    """The dataset called ``dataset_name`` when it exists and has no video called
+    ``video_name``; None when it is new and may take that name (``add_into_named`` creates it).
+    Importers check this before decoding."""
+    video_name = check_name(video_name, "video")
     existing = repository.get_dataset_by_name(session, dataset_name.strip())
-    if existing is not None:  # ingest writes only after decoding already
-        return ingest(
-            session, store, existing, source, options, name=name, fps=fps, progress=progress
-        )
-    check_new_dataset_name(session, dataset_name)
-    frames = store_frames(session, store, source, options, name=name, fps=fps, progress=progress)
-    return add_video(session, create_dataset(session, dataset_name), frames)
+    if existing is None:
+        check_new_dataset_name(session, dataset_name)
+        return None
+    _check_video_name_free(session, existing, video_name)
+    return existing
+
+
+def add_into_named(
+    session: Session, store: MediaStore, dataset_name: str, frames: StoredFrames
+) -> IngestResult:
+    """Publish staged ``frames`` and add their video to the dataset called ``dataset_name``,
+    created if new. Everything is written to the database only now, once the video is decoded
+    (the CLI: on SQLite, nobody waits for its decoding)."""
+    dataset = check_ingest_target(session, dataset_name, frames.name)
+    publish(session, store, frames)
+    return add_video(session, dataset or create_dataset(session, dataset_name), frames)
 
 
 def _check_video_name_free(session: Session, dataset: Dataset, video_name: str) -> None:
@@ -202,41 +139,19 @@ def store_frames(
     Files are written to a staging directory and published only once decoding succeeded; if
     ``session``'s transaction rolls back, the published frames are removed again.
     """
-    source_name = source_name or source.name
-    try:
-        exists = source.exists()
-        size = _source_size(source) if exists else 0
-    except OSError as exc:
-        raise InvalidInput(f"{source_name}: cannot read ({exc.strerror or exc})") from exc
-    if not exists:
-        raise InvalidInput(f"{source_name}: no such file or folder")
-    if size > options.max_bytes:
-        raise PayloadTooLarge(
-            f"{source_name} is {size / 1e6:.1f} MB, over the upload limit of "
-            f"{options.max_bytes / 1e6:.1f} MB"
-        )
-    if fps is not None and not (0 < fps <= 1000):
-        raise InvalidInput("fps must be between 0 and 1000")
-    video_name = check_name(name or default_video_name(source_name), "video")
+    frames = staging.stage(
+        store, source, options, name=name, source_name=source_name, fps=fps, progress=progress
+    )
+    return publish(session, store, frames)
 
-    key, staging = store.new_staging_dir()
-    try:
-        decoded = decode_any(
-            source, staging, options.frames, fps=fps, progress=progress, origin=source_name
-        )
-    except DecodeError as exc:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise InvalidInput(str(exc), code="not_decodable") from exc
-    except OSError as exc:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise InvalidInput(f"{source_name}: cannot read ({exc.strerror or exc})") from exc
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
+
+def publish(session: Session, store: MediaStore, frames: StoredFrames) -> StoredFrames:
+    """Move staged frames to their video's place, to be removed again if ``session``'s
+    transaction rolls back."""
     session.connection()  # a transaction to roll back, so that the callback below runs
-    store.publish(key, staging)
-    on_rollback(session, lambda: store.remove_video(key))
-    return StoredFrames(key, video_name, source_name, decoded)
+    store.publish(frames.key, store.staging_dir(frames.key))
+    on_rollback(session, lambda: store.remove_video(frames.key))
+    return frames
 
 
 def add_video(session: Session, dataset: Dataset, frames: StoredFrames) -> IngestResult:

@@ -31,9 +31,13 @@ class MediaStore:
     def thumbnail_path(self, storage_key: str) -> Path:
         return self.video_dir(storage_key) / "thumb.jpg"
 
+    def staging_dir(self, key: str) -> Path:
+        """Where frames are written until ``publish`` moves them to ``video_dir(key)``."""
+        return self.root / "staging" / key
+
     def new_staging_dir(self) -> tuple[str, Path]:
         key = uuid.uuid4().hex
-        path = self.root / "staging" / key
+        path = self.staging_dir(key)
         path.mkdir(parents=True)
         return key, path
 
