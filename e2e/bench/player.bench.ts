@@ -1,4 +1,5 @@
 import { execFileSync } from "node:child_process";
+import { writeFileSync } from "node:fs";
 import { chromium as playwrightChromium, expect, test, type BrowserContext, type CDPSession, type Page } from "@playwright/test";
 import { chromium } from "../chromium";
 import { createBenchTrack, type BenchTrack } from "../helpers/benchVideo";
@@ -176,12 +177,18 @@ function latencies(keyLog: KeyEvent[], drawLog: Draw[], expected: number[]): num
   return out;
 }
 
-const STEPS: [string, number][] = [
+/**
+ * One round: 30 × D, 30 × A, 12 × Shift+D, 12 × Shift+A, from START and back to it. Three
+ * rounds (180 single steps, 72 five-frame steps), so that a p95 is not one or two samples.
+ */
+const ROUND: [string, number][] = [
   ...Array.from({ length: 30 }, () => ["d", 1] as [string, number]),
   ...Array.from({ length: 30 }, () => ["a", -1] as [string, number]),
   ...Array.from({ length: 12 }, () => ["Shift+D", 5] as [string, number]),
   ...Array.from({ length: 12 }, () => ["Shift+A", -5] as [string, number]),
 ];
+const ROUNDS = 3;
+const STEPS: [string, number][] = Array.from({ length: ROUNDS }, () => ROUND).flat();
 
 /** ±1 then ±5 steps from START, each after a think time (the cache is warm around the cursor). */
 async function stepRun(page: Page, selector: string): Promise<{ one: number[]; five: number[]; wrong: number }> {
@@ -199,7 +206,25 @@ async function stepRun(page: Page, selector: string): Promise<{ one: number[]; f
   const log = (await keys(page)).slice(keysBefore);
   const drawn = (await draws(page)).slice(drawsBefore);
   const ms = latencies(log, drawn, expected);
-  return { one: ms.slice(0, 60), five: ms.slice(60), wrong: wrongStamps(drawn) };
+  const one = ms.filter((_, i) => Math.abs(STEPS[i]?.[1] ?? 0) === 1);
+  const five = ms.filter((_, i) => Math.abs(STEPS[i]?.[1] ?? 0) === 5);
+  return { one, five, wrong: wrongStamps(drawn) };
+}
+
+/**
+ * BENCH_PLAYER_PROFILE=<dir>: the page's JavaScript CPU profile (V8's sampler every 100 µs)
+ * over a run, written as <dir>/<name>.cpuprofile (Chrome DevTools opens it). Returns the stop.
+ */
+async function startProfile(cdp: CDPSession): Promise<(name: string) => Promise<void>> {
+  const dir = process.env.BENCH_PLAYER_PROFILE;
+  if (!dir) return async () => undefined;
+  await cdp.send("Profiler.enable");
+  await cdp.send("Profiler.setSamplingInterval", { interval: 100 });
+  await cdp.send("Profiler.start");
+  return async (name) => {
+    const { profile } = await cdp.send("Profiler.stop");
+    writeFileSync(`${dir}/${name}.cpuprofile`, JSON.stringify(profile));
+  };
 }
 
 class HeapSampler {
@@ -277,7 +302,8 @@ for (const size of [
     const track = await createBenchTrack(request, baseURL ?? "", `bench-player-${String(size.height)}`, { numFrames: FRAMES, ...size, fps: FPS });
     const context = await refinerContext(browser, baseURL ?? "", track.refiner, { width: 1280, height: 800 });
     const page = await openPlayer(context, track);
-    const heap = new HeapSampler(await context.newCDPSession(page));
+    const cdp = await context.newCDPSession(page);
+    const heap = new HeapSampler(cdp);
     await heap.start();
     const canvasBox = await page.locator(PLAYER).boundingBox();
     if (!canvasBox) throw new Error("no player canvas");
@@ -291,7 +317,9 @@ for (const size of [
     // BENCH_PLAYER_TRACE=<dir>: a Chromium performance trace of the player's warm steps.
     const traceDir = process.env.BENCH_PLAYER_TRACE;
     if (traceDir) await browser.startTracing(page, { path: `${traceDir}/player-${String(size.height)}.json`, screenshots: false });
+    const profiling = await startProfile(cdp);
     const player = await stepRun(page, PLAYER);
+    await profiling(`player-${String(size.height)}`);
     if (traceDir) await browser.stopTracing();
 
     // 2. Cold jumps: timeline clicks to frames far from everything loaded so far.
@@ -360,9 +388,11 @@ for (const size of [
     await waitFrame(page, PLAYER, 0);
     await page.waitForTimeout(1500);
     if (traceDir) await browser.startTracing(page, { path: `${traceDir}/hold-${String(size.height)}.json`, screenshots: false });
+    const holdProfiling = await startProfile(cdp);
     const forward = await hold(page, "d", 0, FRAMES - 1);
     await page.waitForTimeout(1000);
     const backward = await hold(page, "a", FRAMES - 1, 0);
+    await holdProfiling(`hold-${String(size.height)}`);
     if (traceDir) await browser.stopTracing();
     const maxCached = Number(await page.locator(PLAYER).getAttribute("data-cached"));
     const heapPeak = await heap.stop();
@@ -384,7 +414,9 @@ for (const size of [
     await expect(bare.locator("body")).toHaveAttribute("data-ready", "true", { timeout: 120_000 });
     await bare.waitForTimeout(500);
     if (traceDir) await browser.startTracing(bare, { path: `${traceDir}/bare-${String(size.height)}.json`, screenshots: false });
+    const bareProfiling = await startProfile(await context.newCDPSession(bare));
     const base = await stepRun(bare, "#c");
+    await bareProfiling(`bare-${String(size.height)}`);
     if (traceDir) await browser.stopTracing();
     await context.close();
 
@@ -446,7 +478,8 @@ test(`memory: a ${String(MEMORY_FRAMES)}-frame 1080p video held end to end stays
   try {
     const context = await refinerContext(browser, baseURL ?? "", track.refiner, { width: 1280, height: 800 });
     const page = await openPlayer(context, track);
-    const heap = new HeapSampler(await context.newCDPSession(page));
+    const cdp = await context.newCDPSession(page);
+    const heap = new HeapSampler(cdp);
     await heap.start();
     const capacity = Number(await page.locator(PLAYER).getAttribute("data-capacity"));
     await page.waitForTimeout(1500);
@@ -471,9 +504,12 @@ test(`memory: a ${String(MEMORY_FRAMES)}-frame 1080p video held end to end stays
     clearInterval(cachedTimer);
     const heapPeak = await heap.stop();
     const frameBytes = 1920 * 1080 * 4;
-    const boundMiB = (capacity * frameBytes) / 2 ** 20;
+    const fullMiB = (capacity * frameBytes) / 2 ** 20;
+    // Each frame may also hold its fit-size copy: at most 0.6² of its pixels (PlayerView.ts).
+    const boundMiB = fullMiB * (1 + 0.6 ** 2);
     console.log(
-      `BENCH player memory ${String(MEMORY_FRAMES)} frames 1920×1080: cache capacity ${String(capacity)} frames = ${boundMiB.toFixed(0)} MiB of decoded pixels (budget 256 MiB); ` +
+      `BENCH player memory ${String(MEMORY_FRAMES)} frames 1920×1080: cache capacity ${String(capacity)} frames = ${fullMiB.toFixed(0)} MiB of decoded pixels (budget 256 MiB), ` +
+        `with their fit-size copies at most ${boundMiB.toFixed(0)} MiB; ` +
         `frames held at most ${String(cachedPeak)}; renderer RSS ${(rssStart / 1024).toFixed(0)} MiB after the first frame, peak ${(rssPeak / 1024).toFixed(0)} MiB ` +
         `over ${String(2 * (MEMORY_FRAMES - 1))} steps; peak JS heap ${(heapPeak / 2 ** 20).toFixed(1)} MiB; longest key→painted ${f1(Math.max(forward.stall, backward.stall))} ms; ` +
         `wrong stamps ${String(forward.wrong + backward.wrong)}`,

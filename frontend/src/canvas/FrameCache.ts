@@ -172,6 +172,11 @@ export class FrameCache<B = ImageBitmap> {
     return this.frames.has(index);
   }
 
+  /** The decoded frame if it is cached, without marking it used. */
+  peek(index: number): B | undefined {
+    return this.frames.get(index);
+  }
+
   isLoading(index: number): boolean {
     return this.inFlight.has(index);
   }

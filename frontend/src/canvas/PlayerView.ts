@@ -1,7 +1,7 @@
 import { afterPaintLatest } from "./afterPaint";
 import { DecoderPool } from "./decoderPool";
-import { FrameCache, isAbortError, type FrameLoader, type Motion } from "./FrameCache";
-import { clampFrameIndex, clickAnswer, videoToCanvas, type Point, type Size } from "./geometry";
+import { FrameCache, isAbortError, motionOrder, windowSplit, type FrameLoader, type Motion } from "./FrameCache";
+import { clampFrameIndex, clickAnswer, fitState, frameRect, videoToCanvas, zoomedViewport, type Point, type Size } from "./geometry";
 import { bindGestures, type GestureState } from "./gestures";
 import { drawBBox, drawLoupe, loupePlacement } from "./marks";
 import { playerProbe } from "./playerProbe";
@@ -18,7 +18,17 @@ import { ZoomView } from "./ZoomView";
  * Memory: decoded frames are ImageBitmaps of W×H×4 bytes. The cache holds at most
  * `capacity` of them (the window around the cursor, the frame on screen and a few spares):
  * with the default budget of 256 MiB that is 32 frames (253 MiB) at 1080p and 72 at 720p,
- * whatever the video's length (a unit test checks the bound).
+ * whatever the video's length. Beside each, when fit zoom shows the video at most
+ * FITTED_MAX_SCALE of its size, a copy at the drawn size (PlayerFrame): at most
+ * FITTED_MAX_SCALE² = 36 % more, so the bound is 1.36 × the budget (348 MiB; a unit test
+ * checks it).
+ *
+ * Drawing a frame downscaled makes the page filter all its pixels (≈ 4–5 ms a frame at 720p
+ * and 1080p on the bench machine), between the key and the paint; drawing a copy already at
+ * the drawn size is a ~1:1 blit (≈ 1 ms). Frames are loaded full-size first (what a held key
+ * or playback needs, as fast as one decoder goes); the copies are made in the worker while
+ * the player is idle — no load running, no frame asked for in the last IDLE_MS, not playing —
+ * nearest the cursor first, and a frame is drawn from its copy once it has one.
  *
  * The canvas tells tests and tools what it shows: `data-frame` (drawn), `data-wanted`,
  * `data-playing`, `data-point-x/-y/-visible` (the selected track at the drawn frame),
@@ -62,6 +72,24 @@ export interface PlayerEvents {
 type Listeners = { [K in keyof PlayerEvents]: Set<PlayerEvents[K]> };
 
 export const DEFAULT_BUDGET_BYTES = 256 * 1024 * 1024;
+/** Fit zoom at most this scale: frames also get a copy at the drawn size. */
+export const FITTED_MAX_SCALE = 0.6;
+/** No frame asked for in this long (two key repeats): the player is idle. */
+const IDLE_MS = 70;
+
+/** A cached frame: full resolution, and once the worker made it, a copy at the fit size. */
+export interface PlayerFrame {
+  full: ImageBitmap;
+  fitted: ImageBitmap | null;
+}
+
+function closeFrame(frame: PlayerFrame): void {
+  frame.full.close();
+  frame.fitted?.close();
+  frame.fitted = null;
+}
+
+type FitSize = { width: number; height: number } | null;
 const SPARE_FRAMES = 2;
 const LOUPE_DIAMETER_CSS = 170;
 const LOUPE_MIN_PIXEL_CSS = 12;
@@ -80,12 +108,31 @@ export function framesForBudget(video: Size, budgetBytes: number): number {
   return Math.max(4, Math.floor(budgetBytes / per) - SPARE_FRAMES - 2);
 }
 
+/** The size frames are drawn at fit zoom on a `store`-sized canvas, when worth a copy. */
+export function fittedSize(video: Size, store: Size): FitSize {
+  const vp = zoomedViewport(video, store, fitState(video));
+  if (!(vp.scale > 0) || vp.scale > FITTED_MAX_SCALE) return null;
+  const r = frameRect(video, vp);
+  const size = { width: Math.round(r.width), height: Math.round(r.height) };
+  return size.width >= 1 && size.height >= 1 ? size : null;
+}
+
+/**
+ * The frame to scale next: the first of the prefetch order (the cursor, the next step stops
+ * ahead, the frames ahead, those behind: FrameCache.motionOrder) that `needs` one.
+ */
+export function nextToFit(cursor: number, motion: Motion, window: number, numFrames: number, needs: (index: number) => boolean): number | null {
+  const { ahead, behind } = windowSplit(window, motion);
+  for (const i of motionOrder(cursor, motion, ahead, behind, numFrames)) if (needs(i)) return i;
+  return null;
+}
+
 export class PlayerView {
   readonly video: Size & { numFrames: number; fps: number };
   private readonly view: ZoomView;
   private readonly overlay: HTMLCanvasElement;
   private readonly octx: CanvasRenderingContext2D | null;
-  private readonly cache: FrameCache;
+  private readonly cache: FrameCache<PlayerFrame>;
   private readonly pool: DecoderPool | null;
   private readonly query: PlayerQuery | null;
   private readonly trail: number;
@@ -106,6 +153,11 @@ export class PlayerView {
     void this.cache.setCursor(index).catch(() => undefined);
   });
   private overlayDrawn = true;
+  private fit: FitSize = null;
+  private readonly windowFrames: number;
+  private lastAsked = -Infinity;
+  private upgradeTimer: ReturnType<typeof setTimeout> | null = null;
+  private upgrading: AbortController | null = null;
   private play: { start: number; startFrame: number; direction: 1 | -1; raf: number; k: number } | null = null;
   private playStats = { shown: 0, late: 0 };
   private disposed = false;
@@ -130,7 +182,10 @@ export class PlayerView {
     let ready = false;
     this.view = new ZoomView(elements.main, size, {
       onResize: () => {
-        if (ready) this.syncOverlay();
+        if (!ready) return;
+        this.fit = fittedSize(size, this.view.store);
+        this.scheduleUpgrade();
+        this.syncOverlay();
       },
     });
     ready = true;
@@ -147,18 +202,29 @@ export class PlayerView {
       const sel = this.selectedTrack();
       if (sel) drawTrack(ctx, sel, vp, { frame: shown, trail: this.trail, selected: true, dpr });
     };
-    let load = options.load;
-    if (!load) {
+    let plain = options.load;
+    if (!plain) {
       if (!options.frameUrl) throw new Error("PlayerView needs `load` or `frameUrl`");
       this.pool = new DecoderPool(options.frameUrl, decoderWorkers());
-      load = this.pool.load;
+      plain = this.pool.load;
     } else {
       this.pool = null;
     }
+    this.fit = fittedSize(size, this.view.store);
+    const base = plain;
+    const load: FrameLoader<PlayerFrame> = (t, signal) => {
+      const done = base(t, signal).then((full) => ({ full, fitted: null }));
+      void done.finally(() => {
+        this.scheduleUpgrade();
+      }).catch(() => undefined);
+      return done;
+    };
     const frames = framesForBudget(size, options.budgetBytes ?? DEFAULT_BUDGET_BYTES);
-    this.cache = new FrameCache({
+    this.windowFrames = frames;
+    this.cache = new FrameCache<PlayerFrame>({
       numFrames: options.video.numFrames,
       load,
+      release: closeFrame,
       window: frames,
       spare: SPARE_FRAMES,
       maxConcurrent: 4,
@@ -245,6 +311,8 @@ export class PlayerView {
    */
   show(t: number, motion?: Partial<Motion>): void {
     const index = clampFrameIndex(t, this.video.numFrames);
+    this.lastAsked = performance.now();
+    this.scheduleUpgrade(IDLE_MS);
     if (motion) this.motion = { ...this.motion, ...motion };
     this.cache.setMotion(this.motion);
     this.wanted = index;
@@ -258,8 +326,8 @@ export class PlayerView {
     }
     this.setWaiting(true);
     this.cache.setCursor(index).then(
-      (bitmap) => {
-        if (this.wanted === index && !this.disposed) this.paint(bitmap, index);
+      (frame) => {
+        if (this.wanted === index && !this.disposed) this.paint(frame, index);
       },
       (err: unknown) => {
         if (isAbortError(err) || this.wanted !== index || this.disposed) return;
@@ -364,6 +432,8 @@ export class PlayerView {
     this.stopPlayback();
     for (const off of this.offs) off();
     if (this.overlayFrame) cancelAnimationFrame(this.overlayFrame);
+    if (this.upgradeTimer !== null) clearTimeout(this.upgradeTimer);
+    this.upgrading?.abort();
     this.cache.dispose();
     this.pool?.dispose();
     this.view.dispose();
@@ -381,12 +451,12 @@ export class PlayerView {
     }
     const due = p.start + (p.k + 1) * period;
     if (now + 2 >= due) {
-      const bitmap = this.cache.get(next);
-      if (bitmap) {
+      const frame = this.cache.get(next);
+      if (frame) {
         p.k += 1;
         this.wanted = next;
         this.view.canvas.dataset.wanted = String(next);
-        this.paint(bitmap, next);
+        this.paint(frame, next);
         void this.cache.setCursor(next).catch(() => undefined);
         this.playStats.shown += 1;
         if (now > due + period) {
@@ -406,6 +476,50 @@ export class PlayerView {
     });
   }
 
+  /** Look for a frame to give its fit-size copy once the player is idle (see the top). */
+  private scheduleUpgrade(delay = 0): void {
+    if (this.disposed || !this.pool?.fitted || this.upgradeTimer !== null) return;
+    this.upgradeTimer = setTimeout(() => {
+      this.upgradeTimer = null;
+      this.upgrade();
+    }, delay);
+  }
+
+  private upgrade(): void {
+    const fitted = this.pool?.fitted;
+    const fit = this.fit;
+    if (this.disposed || !fitted || !fit || this.upgrading || this.play) return;
+    const since = performance.now() - this.lastAsked;
+    if (since < IDLE_MS) {
+      this.scheduleUpgrade(IDLE_MS - since);
+      return;
+    }
+    if (this.cache.loadingIndices.length > 0) return; // each load settling looks again
+    const next = nextToFit(this.wanted, this.motion, this.windowFrames, this.video.numFrames, (i) => {
+      const f = this.cache.peek(i);
+      return f !== undefined && !(f.fitted !== null && f.fitted.width === fit.width && f.fitted.height === fit.height);
+    });
+    if (next === null) return;
+    const controller = new AbortController();
+    this.upgrading = controller;
+    fitted(next, fit, controller.signal).then(
+      (bitmap) => {
+        const frame = this.cache.peek(next);
+        const current = this.fit;
+        if (!this.disposed && frame && current && bitmap.width === current.width && bitmap.height === current.height) {
+          frame.fitted?.close();
+          frame.fitted = bitmap;
+        } else {
+          bitmap.close();
+        }
+      },
+      () => undefined,
+    ).finally(() => {
+      if (this.upgrading === controller) this.upgrading = null;
+      this.scheduleUpgrade();
+    });
+  }
+
   private selectedTrack(): DrawnTrack | undefined {
     return this.tracks.find((t) => t.id === this.selected);
   }
@@ -419,9 +533,9 @@ export class PlayerView {
     return x === undefined || y === undefined ? null : { x, y };
   }
 
-  private paint(bitmap: ImageBitmap, index: number): void {
+  private paint(frame: PlayerFrame, index: number): void {
     this.cache.pin(index);
-    this.view.draw(bitmap, index);
+    this.view.draw(frame.full, index, frame.fitted);
     this.view.canvas.dataset.cached = String(this.cache.cachedIndices.length);
     this.setWaiting(false);
     this.updatePointData();

@@ -68,6 +68,27 @@ describe("ZoomView (fitted, before any zoom)", () => {
     }
   });
 
+  it("draws the pre-scaled copy ~1:1 while it has the frame's drawn size, the full frame once zoomed", () => {
+    const { canvas, ctx } = fakeCanvas(800, 600);
+    const view = new ZoomView(canvas, { width: 1920, height: 1080 });
+    // fit: scale 800 / 1920 → 800 × 450 at (0, 75)
+    const full = bitmap(1920, 1080, 1);
+    const fitted = bitmap(800, 450, 2);
+    view.draw(full, 3, fitted);
+    expect(ctx.drawImage.mock.calls.at(-1)).toEqual([fitted, 0, 0, 800, 450, 0, 75, 800, 450]);
+    expect(ctx.imageSmoothingQuality).toBe("low");
+    expect(view.currentBitmap).toBe(full); // the loupe magnifies the full frame
+    view.zoomAtCentre(2);
+    const [drawn, , , sw, sh, , , dw] = ctx.drawImage.mock.calls.at(-1) as [unknown, number, number, number, number, number, number, number];
+    expect([drawn, sw, sh, dw]).toEqual([full, 1920, 1080, 1600]);
+    expect(ctx.imageSmoothingQuality).toBe("high");
+    view.resetZoom();
+    expect(ctx.drawImage.mock.calls.at(-1)?.[0]).toBe(fitted);
+    // A copy made for another canvas size is never stretched: the full frame is drawn.
+    view.draw(full, 4, bitmap(640, 360, 3));
+    expect(ctx.drawImage.mock.calls.at(-1)?.[0]).toBe(full);
+  });
+
   it("keeps the previous frame when a bitmap was closed under it", () => {
     const { canvas, ctx } = fakeCanvas(100, 100);
     const view = new ZoomView(canvas, { width: 100, height: 100 });

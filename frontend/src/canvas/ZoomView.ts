@@ -41,6 +41,7 @@ export class ZoomView {
   private state: ZoomState;
   private vp: Viewport = { scale: 1, offsetX: 0, offsetY: 0 };
   private bitmap: FrameBitmap | null = null;
+  private fitted: FrameBitmap | null = null;
   private index: number | null = null;
   private placeholder = "";
   private readonly resizeObserver: ResizeObserver | null = null;
@@ -147,9 +148,13 @@ export class ZoomView {
     this.apply(fitState(this.video));
   }
 
-  /** Show `bitmap` as frame `index`. */
-  draw(bitmap: FrameBitmap, index: number): void {
+  /**
+   * Show `bitmap` as frame `index`. `fitted`: the same frame already scaled to the size it is
+   * drawn at (fit zoom), drawn instead whenever the frame's rectangle has that size.
+   */
+  draw(bitmap: FrameBitmap, index: number, fitted: FrameBitmap | null = null): void {
     this.bitmap = bitmap;
+    this.fitted = fitted;
     this.index = index;
     this.placeholder = "";
     this.paint();
@@ -158,6 +163,7 @@ export class ZoomView {
   /** Nothing to show (the frame is on its way): an empty stage with a short text. */
   clear(text = ""): void {
     this.bitmap = null;
+    this.fitted = null;
     this.index = null;
     this.placeholder = text;
     this.paint();
@@ -183,6 +189,7 @@ export class ZoomView {
     this.resizeObserver?.disconnect();
     this.viewportListeners.clear();
     this.bitmap = null;
+    this.fitted = null;
     this.decorate = null;
   }
 
@@ -222,10 +229,13 @@ export class ZoomView {
       return;
     }
     const r = frameRect(this.video, this.vp);
-    ctx.imageSmoothingEnabled = this.vp.scale < 2;
-    ctx.imageSmoothingQuality = "high";
+    const f = this.fitted;
+    // The pre-scaled copy when it has the rectangle's size (to under a pixel): a ~1:1 draw.
+    const src = f && Math.abs(f.width - r.width) <= 1 && Math.abs(f.height - r.height) <= 1 ? f : this.bitmap;
+    ctx.imageSmoothingEnabled = src === f || this.vp.scale < 2;
+    ctx.imageSmoothingQuality = src === f ? "low" : "high";
     try {
-      ctx.drawImage(this.bitmap, 0, 0, this.bitmap.width, this.bitmap.height, r.x, r.y, r.width, r.height);
+      ctx.drawImage(src, 0, 0, src.width, src.height, r.x, r.y, r.width, r.height);
     } catch {
       return; // a bitmap closed under us (evicted): the next show() repaints
     }

@@ -4,10 +4,19 @@ import { imageBitmapLoader } from "./FrameCache";
 /**
  * A FrameLoader that fetches and decodes in Web Workers (frameDecoder.worker.ts), so that the
  * main thread only draws: a 1080p JPEG takes ~10 ms to decode, which would otherwise land
- * between key presses. Loads go to the least busy worker; an aborted load is cancelled in its
+ * between key presses. `fitted` also scales a frame in the worker to the size a view draws it
+ * at (a plain ~1:1 draw then, where drawing the full frame downscaled costs the page ≈ 4–5 ms
+ * of filtering per frame at 720p and 1080p). Loads go to the least busy worker; an aborted load is cancelled in its
  * worker (its fetch stops; a bitmap already decoded is closed there). Where workers are not
  * available (tests, old browsers) it falls back to decoding with createImageBitmap here.
  */
+
+interface WorkerAnswer {
+  id: number;
+  bitmap?: ImageBitmap;
+  error?: string;
+  aborted?: boolean;
+}
 
 interface Pending {
   resolve: (bitmap: ImageBitmap) => void;
@@ -21,8 +30,15 @@ function abortError(): Error {
   return err;
 }
 
+export type FittedLoader = (t: number, size: { width: number; height: number }, signal: AbortSignal) => Promise<ImageBitmap>;
+
 export class DecoderPool {
   readonly load: FrameLoader<ImageBitmap>;
+  /**
+   * Frame t scaled to `size` (canvas px) in a worker; null where there are no workers (the
+   * fallback decodes on the page, where scaling would cost what it saves).
+   */
+  readonly fitted: FittedLoader | null;
   private readonly workers: Worker[] = [];
   private readonly busy: number[] = [];
   private readonly pending = new Map<number, Pending>();
@@ -31,18 +47,20 @@ export class DecoderPool {
   constructor(urlFor: (t: number) => string, size = 2, makeWorker: (() => Worker) | null = defaultWorker) {
     if (makeWorker === null || typeof Worker === "undefined") {
       this.load = imageBitmapLoader(urlFor);
+      this.fitted = null;
       return;
     }
     for (let i = 0; i < size; i++) {
       const w = makeWorker();
       const index = i;
-      w.addEventListener("message", (e: MessageEvent<{ id: number; bitmap?: ImageBitmap; error?: string; aborted?: boolean }>) => {
+      w.addEventListener("message", (e: MessageEvent<WorkerAnswer>) => {
         this.settle(index, e.data);
       });
       this.workers.push(w);
       this.busy.push(0);
     }
-    this.load = (t, signal) => this.request(urlFor(t), signal);
+    this.load = (t, signal) => this.request({ url: urlFor(t) }, signal);
+    this.fitted = (t, size, signal) => this.request({ url: urlFor(t), fit: size }, signal);
   }
 
   get size(): number {
@@ -55,7 +73,7 @@ export class DecoderPool {
     this.pending.clear();
   }
 
-  private request(url: string, signal: AbortSignal): Promise<ImageBitmap> {
+  private request(job: { url: string; fit?: { width: number; height: number } }, signal: AbortSignal): Promise<ImageBitmap> {
     if (signal.aborted) return Promise.reject(abortError());
     const id = this.nextId++;
     let worker = 0;
@@ -75,11 +93,11 @@ export class DecoderPool {
         },
         { once: true },
       );
-      this.workers[worker]?.postMessage({ id, url });
+      this.workers[worker]?.postMessage({ id, ...job });
     });
   }
 
-  private settle(worker: number, msg: { id: number; bitmap?: ImageBitmap; error?: string; aborted?: boolean }): void {
+  private settle(worker: number, msg: WorkerAnswer): void {
     const p = this.pending.get(msg.id);
     if (!p) {
       msg.bitmap?.close(); // cancelled meanwhile

@@ -1,19 +1,39 @@
+import { DecodeQueue } from "./decodeQueue";
+
 /**
  * Fetches frames and decodes them into ImageBitmaps off the main thread (the refiner's player
- * keeps two of these busy). Messages: {id, url} to load, {id, cancel: true} to abort; answers
- * {id, bitmap} (transferred) or {id, error, aborted}.
+ * keeps one or two of these busy), one decode at a time, the earliest asked first. Messages:
+ * {id, url, fit} to load, {id, cancel: true} to abort; answers {id, bitmap} (transferred) or
+ * {id, error, aborted}; with `fit`, the bitmap is the frame scaled to that size.
  */
 
 interface LoadMessage {
   id: number;
   url: string;
+  /** Answer the frame scaled to this size (decoderPool.ts: fitted). */
+  fit?: { width: number; height: number } | null;
 }
+
 interface CancelMessage {
   id: number;
   cancel: true;
 }
 
+/** The frame, or with `fit` only its copy at that size (the full frame is not sent). */
+async function decode(job: { blob: Blob; fit: LoadMessage["fit"] }): Promise<ImageBitmap> {
+  const full = await createImageBitmap(job.blob);
+  const fit = job.fit;
+  if (!fit) return full;
+  try {
+    return await createImageBitmap(full, { resizeWidth: fit.width, resizeHeight: fit.height, resizeQuality: "medium" });
+  } finally {
+    full.close();
+  }
+}
+
 const running = new Map<number, AbortController>();
+// One decode at a time per worker (decodeQueue.ts says why); fetches overlap.
+const decodes = new DecodeQueue(decode);
 
 self.addEventListener("message", (event: MessageEvent<LoadMessage | CancelMessage>) => {
   const msg = event.data;
@@ -25,22 +45,42 @@ self.addEventListener("message", (event: MessageEvent<LoadMessage | CancelMessag
   void load(msg);
 });
 
+function fail(id: number, err: unknown, aborted: boolean): void {
+  self.postMessage({ id, error: err instanceof Error ? err.message : String(err), aborted });
+}
+
 async function load(msg: LoadMessage): Promise<void> {
   const controller = new AbortController();
   running.set(msg.id, controller);
+  let blob: Blob;
   try {
     const res = await fetch(msg.url, { signal: controller.signal, credentials: "same-origin" });
     if (!res.ok) throw new Error(`HTTP ${String(res.status)}`);
-    const bitmap = await createImageBitmap(await res.blob());
-    if (controller.signal.aborted) {
-      bitmap.close();
-      self.postMessage({ id: msg.id, error: "aborted", aborted: true });
-      return;
-    }
-    self.postMessage({ id: msg.id, bitmap }, { transfer: [bitmap] });
+    blob = await res.blob();
   } catch (err) {
-    self.postMessage({ id: msg.id, error: err instanceof Error ? err.message : String(err), aborted: controller.signal.aborted });
-  } finally {
     running.delete(msg.id);
+    fail(msg.id, err, controller.signal.aborted);
+    return;
   }
+  // A scaled copy is an upgrade of a frame the page has: every frame asked for goes first.
+  decodes.add(msg.fit ? msg.id + 2 ** 40 : msg.id, {
+    input: { blob, fit: msg.fit ?? null },
+    cancelled: () => controller.signal.aborted,
+    done: (result) => {
+      running.delete(msg.id);
+      if ("output" in result) {
+        const bitmap = result.output;
+        if (controller.signal.aborted) {
+          bitmap.close();
+          fail(msg.id, "aborted", true);
+        } else {
+          self.postMessage({ id: msg.id, bitmap }, { transfer: [bitmap] });
+        }
+      } else if ("error" in result) {
+        fail(msg.id, result.error, controller.signal.aborted);
+      } else {
+        fail(msg.id, "aborted", true);
+      }
+    },
+  });
 }

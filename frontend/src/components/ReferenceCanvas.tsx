@@ -1,5 +1,5 @@
 import { useEffect, useRef } from "react";
-import { DecoderPool } from "../canvas/decoderPool";
+import { imageBitmapLoader } from "../canvas/FrameCache";
 import { ReferenceView, type ReferenceQuery } from "../canvas/ReferenceView";
 
 /** The reference image (query frame, query point, box) at the main view's zoom. */
@@ -24,17 +24,15 @@ export function ReferenceCanvas({
   const bbox = query.bbox ? query.bbox.join(",") : "";
   useEffect(() => {
     if (!canvas.current) return;
-    const pool = new DecoderPool(url.current, 1, null);
     const v = new ReferenceView(
       canvas.current,
       { width, height },
       { frame, x, y, bbox: bbox ? bbox.split(",").map(Number) : null },
-      pool.load,
+      imageBitmapLoader(url.current),
     );
     view.current = v;
     return () => {
       v.dispose();
-      pool.dispose();
       view.current = null;
     };
   }, [id, width, height, frame, x, y, bbox]);
