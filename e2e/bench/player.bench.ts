@@ -263,7 +263,7 @@ async function openPlayer(context: BrowserContext, track: BenchTrack): Promise<P
 }
 
 /** Hold `key` (a keydown repeat every REPEAT_MS) until frame `to` is asked for. */
-async function hold(page: Page, key: string, from: number, to: number): Promise<{ stall: number; p95: number; wrong: number; skipped: number }> {
+async function hold(page: Page, key: string, from: number, to: number): Promise<{ stall: number; p95: number; wrong: number; skipped: number; longest: number[] }> {
   const keysBefore = (await keys(page)).length;
   const drawsBefore = (await draws(page)).length;
   const dir = to > from ? 1 : -1;
@@ -289,7 +289,8 @@ async function hold(page: Page, key: string, from: number, to: number): Promise<
   const painted = new Set(drawn.map((d) => d.frame));
   let skipped = 0;
   for (let i = 1; i <= n; i++) if (!painted.has(from + dir * i)) skipped++;
-  return { stall: Math.max(...ms), p95: percentile(ms, 95), wrong: wrongStamps(drawn), skipped };
+  const longest = [...ms].sort((a, b) => b - a).slice(0, 3);
+  return { stall: Math.max(...ms), p95: percentile(ms, 95), wrong: wrongStamps(drawn), skipped, longest };
 }
 
 for (const size of [
@@ -432,7 +433,7 @@ for (const size of [
     console.log(`  ±5 step  player ${pct(player.five)} | bare ${pct(base.five)} | p95 ratio ${ratio5.toFixed(2)} (target ≤ ${String(TARGETS.stepRatio)}): ${pass(ratio5 <= TARGETS.stepRatio)}`);
     console.log(
       `  hold D 0→${String(FRAMES - 1)} then A back (a repeat every ${String(REPEAT_MS)} ms): longest key→painted ${f1(stall)} ms (target ≤ ${String(TARGETS.stallMs)}): ${pass(stall <= TARGETS.stallMs)}; ` +
-        `p95 ${f1(forward.p95)} / ${f1(backward.p95)} ms; frames skipped ${String(forward.skipped)} / ${String(backward.skipped)}`,
+        `p95 ${f1(forward.p95)} / ${f1(backward.p95)} ms; the 3 longest ${forward.longest.map(f1).join(", ")} / ${backward.longest.map(f1).join(", ")} ms; frames skipped ${String(forward.skipped)} / ${String(backward.skipped)}`,
     );
     console.log(`  cold jump (timeline click → painted) ${pct(coldMs)} (target p95 ≤ ${String(TARGETS.coldP95Ms)}): ${pass(coldP95 <= TARGETS.coldP95Ms)}`);
     console.log(`  playback at ${String(FPS)} fps: ${String(shown)} frames shown, ${String(late)} late = ${latePct.toFixed(2)} % (target < ${String(TARGETS.latePct)} %): ${pass(latePct < TARGETS.latePct)}; in order: ${String(inOrder)}`);
