@@ -199,7 +199,7 @@ def test_a_failed_commit_removes_published_frames(
     store,
     tmp_path: Path,  # type: ignore[no-untyped-def]
 ) -> None:
-    from tracklabel.media import service, staging
+    from tracklabel.media import service
 
     src = write_video(tmp_path / "a.avi", 4)
     options = service.IngestOptions(90, 10**9)
