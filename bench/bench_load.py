@@ -283,6 +283,7 @@ async def run_step(ports: list[int], step: Step) -> Window:
 class Seeded:
     video_id: int
     storage_key: str
+    frame_format: str
     steps: list[Step]
 
 
@@ -326,7 +327,7 @@ def seed(url: str, media: Path, synth_dir: Path) -> Seeded:
         v = media_service.ingest(
             s, store, ds, paths.frames_dir, media_service.IngestOptions(90, 10**10)
         ).video
-        vid, key = v.id, v.storage_key
+        vid, key, frame_format = v.id, v.storage_key, v.frame_format
         refiners = [f"refiner{i}" for i in range(max(WORKERS) * REFINERS_PER_100 // 100)]
         for name in refiners:
             auth_service.create_user(s, username=name, password=PASSWORD, role=Role.refiner)
@@ -370,7 +371,7 @@ def seed(url: str, media: Path, synth_dir: Path) -> Seeded:
                 refine_service.enqueue(s, queue, track_ids=refined)
             steps.append(Step(n, c.id, token, queue.id, refiners[:n_refiners]))
     db.dispose()
-    return Seeded(vid, key, steps)
+    return Seeded(vid, key, frame_format, steps)
 
 
 # ---- servers ----------------------------------------------------------------------------
@@ -498,7 +499,7 @@ def frames_vs_static(ports: list[int], seeded: Seeded, media: Path, tmp: Path) -
     from tracklabel.media.storage import MediaStore
 
     store = MediaStore(media)
-    files = [store.frame_path(seeded.storage_key, t) for t in range(FRAMES)]
+    files = [store.frame_path(seeded.storage_key, t, seeded.frame_format) for t in range(FRAMES)]
     static_paths = ["/" + str(f.relative_to(media)) for f in files]
     app_paths = [f"/api/videos/{seeded.video_id}/frames/{t}" for t in range(FRAMES)]
     sizes = [f.stat().st_size for f in files]
@@ -546,6 +547,9 @@ def run_target(target: str) -> tuple[list[tuple[int, Window]], dict[str, Any]]:
             "TRACKLABEL_SECRET_KEY": SECRET,
             "TRACKLABEL_DATABASE_URL": url,
             "TRACKLABEL_VAR_DIR": str(tmp / "var"),
+            # Every simulated worker comes from 127.0.0.1: lift the per-address entry limit
+            # (issue 9: 20 an hour), which would otherwise let only 20 of them in.
+            "TRACKLABEL_ENTRIES_PER_ADDRESS": "1000000",
         }
         log = os.environ.get("BENCH_SERVER_LOG")
         procs = stack.enter_context(
