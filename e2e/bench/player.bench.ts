@@ -46,7 +46,10 @@ interface Draw {
 }
 interface KeyEvent {
   key: string;
+  /** The event's timestamp (when the browser made it). */
   t: number;
+  /** performance.now() when the page's first listener got it. */
+  at: number;
   repeat: boolean;
 }
 
@@ -71,7 +74,7 @@ window.__benchKeys = [];
 for (const type of ["keydown", "pointerdown"]) {
   window.addEventListener(type, (e) => {
     if (type === "keydown" && ["Shift", "Control", "Alt", "Meta"].includes(e.key)) return;
-    window.__benchKeys.push({ key: type === "keydown" ? e.key : "pointer", t: e.timeStamp, repeat: !!e.repeat });
+    window.__benchKeys.push({ key: type === "keydown" ? e.key : "pointer", t: e.timeStamp, at: performance.now(), repeat: !!e.repeat });
   }, true);
 }
 window.__tracklabelPlayerPerf = {
@@ -229,6 +232,8 @@ async function startProfile(cdp: CDPSession): Promise<(name: string) => Promise<
 
 class HeapSampler {
   peak = 0;
+  /** Each sample's [start, end], wall clock ms (epochNow). */
+  readonly samples: [number, number][] = [];
   private timer: ReturnType<typeof setInterval> | null = null;
   constructor(private readonly cdp: CDPSession) {}
   async start(): Promise<void> {
@@ -238,8 +243,10 @@ class HeapSampler {
     }, 1000);
   }
   async sample(): Promise<void> {
+    const start = epochNow();
     try {
       const { metrics } = await this.cdp.send("Performance.getMetrics");
+      this.samples.push([start, epochNow()]);
       const used = metrics.find((m) => m.name === "JSHeapUsedSize")?.value ?? 0;
       this.peak = Math.max(this.peak, used);
     } catch {
@@ -262,35 +269,95 @@ async function openPlayer(context: BrowserContext, track: BenchTrack): Promise<P
   return page;
 }
 
+/** The wall clock in ms with sub-ms precision (Node's), comparable with a page's timeOrigin + now(). */
+const epochNow = () => performance.timeOrigin + performance.now();
+
+/** Where one held key's time went, all on the page's clock (ms). */
+interface KeyTiming {
+  total: number;
+  /** the page's listener got it (page clock). */
+  at: number;
+  /** driver's send → the event's timestamp (the browser made the event). */
+  toEvent: number;
+  /** the event's timestamp → the page's first listener. */
+  toPage: number;
+  /** that listener → the frame drawn on the canvas. */
+  toDraw: number;
+  /** drawn → painted. */
+  toPaint: number;
+  /** a heap sample (a CDP call) was under way between the send and the paint. */
+  heapSample: boolean;
+}
+
+const describeTiming = (k: KeyTiming) =>
+  `${f1(k.total)} (send→event ${f1(k.toEvent)}, →page ${f1(k.toPage)}, →drawn ${f1(k.toDraw)}, →painted ${f1(k.toPaint)}${k.heapSample ? ", heap sample" : ""})`;
+
 /** Hold `key` (a keydown repeat every REPEAT_MS) until frame `to` is asked for. */
-async function hold(page: Page, key: string, from: number, to: number): Promise<{ stall: number; p95: number; wrong: number; skipped: number; longest: number[] }> {
+async function hold(
+  page: Page,
+  key: string,
+  from: number,
+  to: number,
+  heap: HeapSampler,
+): Promise<{ stall: number; p95: number; wrong: number; skipped: number; longest: KeyTiming[]; timings: KeyTiming[] }> {
   const keysBefore = (await keys(page)).length;
   const drawsBefore = (await draws(page)).length;
+  const origin = await page.evaluate(() => performance.timeOrigin);
   const dir = to > from ? 1 : -1;
   const n = Math.abs(to - from);
+  const sent: number[] = [];
+  // BENCH_PLAYER_NET=1: each frame request's time (a diagnosis: it costs the driver some CPU).
+  const net: { url: string; start: number; ms: number }[] = [];
+  const onFinished = (r: import("@playwright/test").Request) => {
+    if (!r.url().includes("/frames/")) return;
+    const t = r.timing();
+    net.push({ url: r.url().split("/frames/")[1] ?? "", start: t.startTime - origin, ms: t.responseEnd });
+  };
+  if (process.env.BENCH_PLAYER_NET) page.context().on("requestfinished", onFinished);
   const t0 = Date.now();
   for (let i = 0; i < n; i++) {
     const wait = t0 + i * REPEAT_MS - Date.now();
     if (wait > 0) await page.waitForTimeout(wait);
+    sent.push(epochNow() - origin);
     await page.keyboard.down(key);
   }
   await page.keyboard.up(key);
   await waitFrame(page, PLAYER, to);
   await page.waitForTimeout(100);
+  if (process.env.BENCH_PLAYER_NET) {
+    page.context().off("requestfinished", onFinished);
+    const slow = [...net].sort((a, b) => b.ms - a.ms).slice(0, 5);
+    console.log(`    frame requests ${String(net.length)}: p50 ${f1(percentile(net.map((r) => r.ms), 50))} / p95 ${f1(percentile(net.map((r) => r.ms), 95))} ms; slowest ${slow.map((r) => `${r.url} at ${f1(r.start)}: ${f1(r.ms)}`).join(", ")}`);
+  }
   const log = (await keys(page)).slice(keysBefore);
   const drawn = (await draws(page)).slice(drawsBefore);
   expect(log.length).toBe(n);
+  const samples = heap.samples.map(([a, b]) => [a - origin, b - origin]);
   const ms: number[] = [];
+  const timings: KeyTiming[] = [];
   log.forEach((k, i) => {
     const target = from + dir * (i + 1);
     const d = drawn.find((x) => (dir > 0 ? x.frame >= target : x.frame <= target) && x.drawnAt >= k.t);
-    ms.push(d ? d.paintedAt - k.t : Infinity);
+    const total = d ? d.paintedAt - k.t : Infinity;
+    ms.push(total);
+    const s = sent[i] ?? NaN;
+    const end = d?.paintedAt ?? Infinity;
+    timings.push({
+      total,
+      at: k.at,
+      toEvent: k.t - s,
+      toPage: k.at - k.t,
+      toDraw: d ? d.drawnAt - k.at : Infinity,
+      toPaint: d ? d.paintedAt - d.drawnAt : Infinity,
+      heapSample: samples.some(([a, b]) => (a ?? 0) < end && (b ?? 0) > s),
+    });
   });
   const painted = new Set(drawn.map((d) => d.frame));
   let skipped = 0;
   for (let i = 1; i <= n; i++) if (!painted.has(from + dir * i)) skipped++;
-  const longest = [...ms].sort((a, b) => b - a).slice(0, 3);
-  return { stall: Math.max(...ms), p95: percentile(ms, 95), wrong: wrongStamps(drawn), skipped, longest };
+  const longest = [...timings].sort((a, b) => b.total - a.total).slice(0, 3);
+  if (process.env.BENCH_PLAYER_NET) console.log(`    longest keys at ${longest.map((k) => f1(k.at)).join(", ")}`);
+  return { stall: Math.max(...ms), p95: percentile(ms, 95), wrong: wrongStamps(drawn), skipped, longest, timings };
 }
 
 for (const size of [
@@ -317,7 +384,9 @@ for (const size of [
     await page.waitForTimeout(1000);
     // BENCH_PLAYER_TRACE=<dir>: a Chromium performance trace of the player's warm steps.
     const traceDir = process.env.BENCH_PLAYER_TRACE;
-    if (traceDir) await browser.startTracing(page, { path: `${traceDir}/player-${String(size.height)}.json`, screenshots: false });
+    // BENCH_PLAYER_TRACE_CATEGORIES: a comma-separated list instead of Playwright's default set.
+    const categories = process.env.BENCH_PLAYER_TRACE_CATEGORIES?.split(",");
+    if (traceDir) await browser.startTracing(page, { path: `${traceDir}/player-${String(size.height)}.json`, screenshots: false, categories });
     const profiling = await startProfile(cdp);
     const player = await stepRun(page, PLAYER);
     await profiling(`player-${String(size.height)}`);
@@ -382,17 +451,19 @@ for (const size of [
     const late = Number(await page.locator(PLAYER).getAttribute("data-play-late"));
     const played = (await draws(page)).slice(p0).filter((d) => d.frame > 0);
     const playWrong = wrongStamps(played);
-    const inOrder = played.every((d, i) => i === 0 || d.frame === (played[i - 1]?.frame ?? -1) + 1);
+    // Each frame after the one before; the same frame again is its repaint at full quality
+    // once playback stopped (PlayerView: settle), not a skip.
+    const inOrder = played.every((d, i) => i === 0 || d.frame - (played[i - 1]?.frame ?? -1) <= 1);
 
     // 4. Hold D from frame 0 to the end, then A back to 0.
     await page.keyboard.press("Home");
     await waitFrame(page, PLAYER, 0);
     await page.waitForTimeout(1500);
-    if (traceDir) await browser.startTracing(page, { path: `${traceDir}/hold-${String(size.height)}.json`, screenshots: false });
+    if (traceDir) await browser.startTracing(page, { path: `${traceDir}/hold-${String(size.height)}.json`, screenshots: false, categories });
     const holdProfiling = await startProfile(cdp);
-    const forward = await hold(page, "d", 0, FRAMES - 1);
+    const forward = await hold(page, "d", 0, FRAMES - 1, heap);
     await page.waitForTimeout(1000);
-    const backward = await hold(page, "a", FRAMES - 1, 0);
+    const backward = await hold(page, "a", FRAMES - 1, 0, heap);
     await holdProfiling(`hold-${String(size.height)}`);
     if (traceDir) await browser.stopTracing();
     const maxCached = Number(await page.locator(PLAYER).getAttribute("data-cached"));
@@ -414,7 +485,7 @@ for (const size of [
     await bare.goto(`/__bench/bare?${q.toString()}`);
     await expect(bare.locator("body")).toHaveAttribute("data-ready", "true", { timeout: 120_000 });
     await bare.waitForTimeout(500);
-    if (traceDir) await browser.startTracing(bare, { path: `${traceDir}/bare-${String(size.height)}.json`, screenshots: false });
+    if (traceDir) await browser.startTracing(bare, { path: `${traceDir}/bare-${String(size.height)}.json`, screenshots: false, categories });
     const bareProfiling = await startProfile(await context.newCDPSession(bare));
     const base = await stepRun(bare, "#c");
     await bareProfiling(`bare-${String(size.height)}`);
@@ -433,8 +504,12 @@ for (const size of [
     console.log(`  ±5 step  player ${pct(player.five)} | bare ${pct(base.five)} | p95 ratio ${ratio5.toFixed(2)} (target ≤ ${String(TARGETS.stepRatio)}): ${pass(ratio5 <= TARGETS.stepRatio)}`);
     console.log(
       `  hold D 0→${String(FRAMES - 1)} then A back (a repeat every ${String(REPEAT_MS)} ms): longest key→painted ${f1(stall)} ms (target ≤ ${String(TARGETS.stallMs)}): ${pass(stall <= TARGETS.stallMs)}; ` +
-        `p95 ${f1(forward.p95)} / ${f1(backward.p95)} ms; the 3 longest ${forward.longest.map(f1).join(", ")} / ${backward.longest.map(f1).join(", ")} ms; frames skipped ${String(forward.skipped)} / ${String(backward.skipped)}`,
+        `p95 ${f1(forward.p95)} / ${f1(backward.p95)} ms; frames skipped ${String(forward.skipped)} / ${String(backward.skipped)}`,
     );
+    const both = [...forward.timings, ...backward.timings];
+    console.log(`    held keys' parts: event→page ${pct(both.map((k) => k.toPage))}; →drawn ${pct(both.map((k) => k.toDraw))}; →painted ${pct(both.map((k) => k.toPaint))}`);
+    console.log(`    the 3 longest, D: ${forward.longest.map(describeTiming).join("; ")}`);
+    console.log(`    the 3 longest, A: ${backward.longest.map(describeTiming).join("; ")}`);
     console.log(`  cold jump (timeline click → painted) ${pct(coldMs)} (target p95 ≤ ${String(TARGETS.coldP95Ms)}): ${pass(coldP95 <= TARGETS.coldP95Ms)}`);
     console.log(`  playback at ${String(FPS)} fps: ${String(shown)} frames shown, ${String(late)} late = ${latePct.toFixed(2)} % (target < ${String(TARGETS.latePct)} %): ${pass(latePct < TARGETS.latePct)}; in order: ${String(inOrder)}`);
     console.log(`  peak JS heap ${(heapPeak / 2 ** 20).toFixed(1)} MiB; decoded frames held ${String(maxCached)} (capacity ${String(capacity)}); painted frames with a wrong stamp: ${String(wrong)}`);
@@ -499,8 +574,8 @@ test(`memory: a ${String(MEMORY_FRAMES)}-frame 1080p video held end to end stays
         })
         .catch(() => undefined);
     }, 700);
-    const forward = await hold(page, "d", 0, MEMORY_FRAMES - 1);
-    const backward = await hold(page, "a", MEMORY_FRAMES - 1, 0);
+    const forward = await hold(page, "d", 0, MEMORY_FRAMES - 1, heap);
+    const backward = await hold(page, "a", MEMORY_FRAMES - 1, 0, heap);
     clearInterval(sampler);
     clearInterval(cachedTimer);
     const heapPeak = await heap.stop();

@@ -279,4 +279,46 @@ describe("motion-aware prefetching", () => {
     expect(l.pending.get(57)?.signal.aborted ?? true).toBe(true);
     expect(l.pending.has(43)).toBe(true);
   });
+  it("while a key is held, stops waiting for the frames the cursor passed and skips ahead", () => {
+    const l = controllableLoader();
+    const cache = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, maxConcurrent: 4, release: l.release });
+    cache.setMotion({ direction: 1, step: 1, playing: false, held: true });
+    void cache.setCursor(50).catch(() => undefined);
+    // Only the cursor and frames ahead: nothing behind is asked for.
+    expect([...l.pending.keys()].sort((a, b) => a - b)).toEqual([50, 51, 52, 53]);
+    // The decoder is slow: none arrived, and the key moved the cursor twice.
+    void cache.setCursor(51).catch(() => undefined);
+    void cache.setCursor(52).catch(() => undefined);
+    expect(l.pending.get(50)?.signal.aborted).toBe(true);
+    expect(l.pending.get(51)?.signal.aborted).toBe(true);
+    expect(l.pending.get(52)?.signal.aborted).toBe(false);
+    expect(l.started.filter((i) => i < 52 && i !== 50 && i !== 51)).toEqual([]);
+    expect(cache.loadingIndices).toEqual([52, 53, 54, 55]);
+    // Let go: the frames behind are prefetched again.
+    cache.setMotion({ direction: 1, step: 1, playing: false, held: false });
+    void cache.setCursor(52).catch(() => undefined);
+    expect(cache.loadingIndices).toEqual([52, 53, 54, 55]);
+    cache.dispose();
+    const c2 = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, maxConcurrent: 8, release: l.release });
+    void c2.setCursor(52).catch(() => undefined);
+    expect(c2.loadingIndices).toContain(51);
+    c2.dispose();
+  });
+
+  it("keeps a frame decoded for an aborted load when it is in the window, else releases it", async () => {
+    const l = controllableLoader();
+    const cache = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, spare: 0, maxConcurrent: 1, release: l.release });
+    await Promise.all([cache.setCursor(50), l.finish(50)]);
+    const late = { index: 49, closed: false };
+    expect(cache.offer(49, late)).toBe(true);
+    expect(cache.peek(49)).toBe(late);
+    const again = { index: 49, closed: false };
+    expect(cache.offer(49, again)).toBe(false); // cached already
+    expect(again.closed).toBe(true);
+    const far = { index: 120, closed: false };
+    expect(cache.offer(120, far)).toBe(false);
+    expect(far.closed).toBe(true);
+    expect(cache.peek(120)).toBeUndefined();
+    cache.dispose();
+  });
 });

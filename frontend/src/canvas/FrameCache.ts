@@ -26,6 +26,8 @@ export interface FrameCacheOptions<B> {
   maxConcurrent?: number;
   /** Called when a bitmap is evicted; defaults to bitmap.close() when it exists. */
   release?: (bitmap: B) => void;
+  /** Called once a frame is in the cache (a load ended, or offer() kept it). */
+  stored?: (index: number) => void;
 }
 
 interface InFlight<B> {
@@ -61,6 +63,13 @@ export interface Motion {
   /** Frames per step (1, or 5 for Shift+D / Shift+A). */
   step: number;
   playing: boolean;
+  /**
+   * The cursor moves by key repeats (a held key): a frame it passed while loading is no longer
+   * waited for — its load is aborted when the cursor moves on (a decode already running still
+   * ends: FrameCache.offer) and frames behind are not prefetched — so a decoder slower than
+   * the repeats skips frames instead of falling further and further behind.
+   */
+  held?: boolean;
 }
 
 /** Frames kept ahead of and behind the cursor out of a window of `window` frames. */
@@ -113,6 +122,7 @@ export class FrameCache<B = ImageBitmap> {
   private readonly maxConcurrent: number;
   private readonly loader: FrameLoader<B>;
   private readonly release: (bitmap: B) => void;
+  private readonly stored: ((index: number) => void) | null;
 
   /** Map iteration order is the LRU order (oldest first). */
   private readonly frames = new Map<number, B>();
@@ -134,6 +144,7 @@ export class FrameCache<B = ImageBitmap> {
     this.spare = Math.max(0, options.spare ?? this.radius);
     this.maxConcurrent = Math.max(1, options.maxConcurrent ?? 4);
     this.release = options.release ?? defaultRelease;
+    this.stored = options.stored ?? null;
     this.window = options.window !== undefined ? Math.max(2, Math.trunc(options.window)) : null;
     const split = this.window !== null ? windowSplit(this.window, this.motion) : { ahead: this.radius, behind: this.radius };
     this.ahead = split.ahead;
@@ -197,7 +208,7 @@ export class FrameCache<B = ImageBitmap> {
     this.assertAlive();
     this.cursor = Math.min(Math.max(Math.trunc(index), 0), Math.max(0, this.numFrames - 1));
     for (const [i, job] of this.inFlight) {
-      if (!this.inWindow(i)) {
+      if (!this.inWindow(i) || this.passed(i)) {
         job.controller.abort();
         this.inFlight.delete(i);
       }
@@ -223,6 +234,21 @@ export class FrameCache<B = ImageBitmap> {
    * Keep frame `index` even outside the window (the frame on screen must stay drawable while
    * the cursor waits for a far-away frame); null unpins.
    */
+  /**
+   * A frame decoded for a load that was aborted (its decode was already running): kept when it
+   * is in the window and not cached yet; released otherwise. True when kept.
+   */
+  offer(index: number, bitmap: B): boolean {
+    if (this.disposed || !this.inWindow(index) || this.frames.has(index) || this.inFlight.has(index)) {
+      this.release(bitmap);
+      return false;
+    }
+    this.frames.set(index, bitmap);
+    this.evict();
+    this.stored?.(index);
+    return true;
+  }
+
   pin(index: number | null): void {
     this.pinned = index;
     this.evict();
@@ -235,6 +261,11 @@ export class FrameCache<B = ImageBitmap> {
     this.inFlight.clear();
     for (const bitmap of this.frames.values()) this.release(bitmap);
     this.frames.clear();
+  }
+
+  /** Behind the cursor while a key is held (Motion.held): not waited for. */
+  private passed(index: number): boolean {
+    return this.window !== null && this.motion.held === true && !this.motion.playing && (index - this.cursor) * this.motion.direction < 0;
   }
 
   private inWindow(index: number): boolean {
@@ -255,6 +286,7 @@ export class FrameCache<B = ImageBitmap> {
         this.frames.set(index, bitmap);
         this.evict();
         this.pump();
+        this.stored?.(index);
         return bitmap;
       },
       (err: unknown) => {
@@ -282,6 +314,7 @@ export class FrameCache<B = ImageBitmap> {
         : prefetchOrder(this.cursor, this.radius, this.numFrames);
     for (const i of order) {
       if (this.inFlight.size >= this.maxConcurrent) return;
+      if (this.passed(i)) continue;
       if (!this.frames.has(i) && !this.inFlight.has(i) && !this.failed.has(i)) void this.start(i);
     }
   }

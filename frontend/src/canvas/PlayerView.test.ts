@@ -1,6 +1,7 @@
-import { describe, expect, it } from "vitest";
+import { afterEach, describe, expect, it, vi } from "vitest";
+import { DecoderPool } from "./decoderPool";
 import { FrameCache } from "./FrameCache";
-import { DEFAULT_BUDGET_BYTES, FITTED_MAX_SCALE, decoderWorkers, fittedSize, framesForBudget, nextToFit } from "./PlayerView";
+import { DEFAULT_BUDGET_BYTES, FITTED_MAX_SCALE, PlayerView, decoderWorkers, fittedSize, framesForBudget, nextToFit } from "./PlayerView";
 
 describe("the player's bound on decoded frames", () => {
   it.each([
@@ -71,5 +72,124 @@ describe("which frame gets its fit-size copy next (nextToFit)", () => {
   it("is none when every frame of the window has one", () => {
     expect(nextToFit(3, { direction: 1, step: 1, playing: false }, 4, 5, (i) => i > 4)).toBeNull();
     expect(nextToFit(0, { direction: 1, step: 1, playing: false }, 4, 5, all)).toBe(0);
+  });
+});
+
+/** A canvas stand-in for the player's two canvases (the 2D calls it needs, a CSS box). */
+function fakeCanvas(cssWidth: number, cssHeight: number) {
+  const drawn: unknown[] = [];
+  const ctx = {
+    setTransform: vi.fn(),
+    fillRect: vi.fn(),
+    clearRect: vi.fn(),
+    fillStyle: "",
+    imageSmoothingEnabled: true,
+    imageSmoothingQuality: "low",
+    drawImage: vi.fn((img: unknown) => drawn.push(img)),
+  };
+  const canvas = {
+    width: 300,
+    height: 150,
+    dataset: {} as Record<string, string>,
+    getContext: () => ctx,
+    getBoundingClientRect: () => ({ left: 0, top: 0, width: cssWidth, height: cssHeight }),
+    addEventListener: vi.fn(),
+    removeEventListener: vi.fn(),
+  };
+  return { canvas: canvas as unknown as HTMLCanvasElement, ctx, drawn };
+}
+
+/** Decoding workers by hand: the test answers each load (or a cancelled one that was decoding). */
+function handWorkers() {
+  const asked: { id: number; url: string }[] = [];
+  const cancelled = new Set<number>();
+  let listener: ((e: MessageEvent) => void) | null = null;
+  const worker = {
+    postMessage: (msg: { id: number; url?: string; cancel?: boolean }) => {
+      if (msg.cancel) cancelled.add(msg.id);
+      else asked.push({ id: msg.id, url: msg.url ?? "" });
+    },
+    addEventListener: (_type: string, fn: (e: MessageEvent) => void) => {
+      listener = fn;
+    },
+    terminate: vi.fn(),
+  };
+  // DecoderPool uses workers only where the Worker constructor exists (node has none).
+  vi.stubGlobal("Worker", function Worker() {
+    return worker;
+  });
+  const pool = new DecoderPool((t) => `/f/${String(t)}`, 1, () => worker as unknown as Worker);
+  const idOf = (t: number) => asked.filter((a) => a.url === `/f/${String(t)}`).at(-1)?.id ?? -1;
+  return {
+    pool,
+    cancelled,
+    idOf,
+    /** The worker's answer for frame t: a bitmap tagged with it. */
+    answer: async (t: number) => {
+      const id = idOf(t);
+      listener?.({ data: { id, bitmap: { width: 640, height: 360, frame: t, close: vi.fn() } } } as unknown as MessageEvent);
+      await new Promise((r) => setTimeout(r, 0));
+    },
+  };
+}
+
+describe("holding a key faster than frames decode", () => {
+  afterEach(() => {
+    vi.unstubAllGlobals();
+  });
+
+  it("stops waiting for frames the cursor passed and shows those that still arrive on the way", async () => {
+    vi.stubGlobal("requestAnimationFrame", () => 1);
+    const main = fakeCanvas(640, 360);
+    const overlay = fakeCanvas(640, 360);
+    const w = handWorkers();
+    const player = new PlayerView({ main: main.canvas, overlay: overlay.canvas }, {
+      video: { width: 640, height: 360, numFrames: 100, fps: 30 },
+      frameUrl: (t) => `/f/${String(t)}`,
+      decoders: w.pool,
+    });
+    player.show(0);
+    await w.answer(0);
+    expect(player.shownFrame).toBe(0);
+    // A held key: repeats well within IDLE_MS, none of the frames decoded yet.
+    for (let t = 1; t <= 4; t++) player.show(t, { direction: 1, step: 1 });
+    expect(player.wantedFrame).toBe(4);
+    // The frames passed are no longer waited for: their loads were cancelled in the worker.
+    for (const t of [1, 2, 3]) expect(w.cancelled.has(w.idOf(t))).toBe(true);
+    expect(w.cancelled.has(w.idOf(4))).toBe(false);
+    // Frame 2 was decoding when it was cancelled: it still comes, and is shown on the way.
+    await w.answer(2);
+    expect(player.shownFrame).toBe(2);
+    expect(main.canvas.dataset.loading).toBe("true"); // still waiting for 4
+    // A frame behind the one on screen is kept but not shown (the picture never goes back).
+    await w.answer(1);
+    expect(player.shownFrame).toBe(2);
+    await w.answer(4);
+    expect(player.shownFrame).toBe(4);
+    expect(main.canvas.dataset.loading).toBe("false");
+    player.dispose();
+  });
+
+  it("draws a frame shown during the hold at full quality once the player is idle", async () => {
+    vi.stubGlobal("requestAnimationFrame", () => 1);
+    const main = fakeCanvas(640, 360);
+    const overlay = fakeCanvas(640, 360);
+    const w = handWorkers();
+    const player = new PlayerView({ main: main.canvas, overlay: overlay.canvas }, {
+      video: { width: 1920, height: 1080, numFrames: 100, fps: 30 },
+      frameUrl: (t) => `/f/${String(t)}`,
+      decoders: w.pool,
+    });
+    player.show(0);
+    for (const t of [0, 1, 2, 3]) await w.answer(t);
+    player.show(1, { direction: 1, step: 1 }); // within IDLE_MS of show(0): a held key
+    expect(player.shownFrame).toBe(1);
+    expect(main.ctx.imageSmoothingQuality).toBe("low");
+    const draws = main.drawn.length;
+    await new Promise((r) => setTimeout(r, 150));
+    expect(main.drawn.length).toBe(draws + 1);
+    expect(main.ctx.imageSmoothingQuality).toBe("high");
+    expect(player.shownFrame).toBe(1);
+    player.dispose();
   });
 });

@@ -28,7 +28,10 @@ import { ZoomView } from "./ZoomView";
  * the drawn size is a ~1:1 blit (≈ 1 ms). Frames are loaded full-size first (what a held key
  * or playback needs, as fast as one decoder goes); the copies are made in the worker while
  * the player is idle — no load running, no frame asked for in the last IDLE_MS, not playing —
- * nearest the cursor first, and a frame is drawn from its copy once it has one.
+ * nearest the cursor first, and a frame is drawn from its copy once it has one. A frame shown
+ * for a moment only (asked for within IDLE_MS of the one before: a held key; playback) that has
+ * no copy yet is filtered bilinearly (≈ 1 ms at 1080p instead of ≈ 8 ms with mipmaps) and drawn
+ * again at full quality once the player is idle for IDLE_MS.
  *
  * The canvas tells tests and tools what it shows: `data-frame` (drawn), `data-wanted`,
  * `data-playing`, `data-point-x/-y/-visible` (the selected track at the drawn frame),
@@ -56,6 +59,8 @@ export interface PlayerViewOptions {
   query?: PlayerQuery | null;
   /** Frames on each side of the current one in a track's trail. */
   trail?: number;
+  /** The decoding workers to load `frameUrl` with (default: a pool of decoderWorkers()). */
+  decoders?: DecoderPool;
 }
 
 export interface PlayerEvents {
@@ -157,6 +162,7 @@ export class PlayerView {
   private readonly windowFrames: number;
   private lastAsked = -Infinity;
   private upgradeTimer: ReturnType<typeof setTimeout> | null = null;
+  private settleTimer: ReturnType<typeof setTimeout> | null = null;
   private upgrading: AbortController | null = null;
   private play: { start: number; startFrame: number; direction: 1 | -1; raf: number; k: number } | null = null;
   private playStats = { shown: 0, late: 0 };
@@ -205,7 +211,7 @@ export class PlayerView {
     let plain = options.load;
     if (!plain) {
       if (!options.frameUrl) throw new Error("PlayerView needs `load` or `frameUrl`");
-      this.pool = new DecoderPool(options.frameUrl, decoderWorkers());
+      this.pool = options.decoders ?? new DecoderPool(options.frameUrl, decoderWorkers());
       plain = this.pool.load;
     } else {
       this.pool = null;
@@ -228,7 +234,17 @@ export class PlayerView {
       window: frames,
       spare: SPARE_FRAMES,
       maxConcurrent: 4,
+      stored: (index) => {
+        this.arrived(index);
+      },
     });
+    if (this.pool) {
+      this.pool.onLate = (index, full) => {
+        // A frame the cursor passed while it decoded (a held key): kept if in the window.
+        if (!this.disposed) this.cache.offer(index, { full, fitted: null });
+        else full.close();
+      };
+    }
     this.view.canvas.dataset.capacity = String(this.cache.capacity);
     this.syncOverlay();
     const g = bindGestures(elements.main, {
@@ -311,15 +327,20 @@ export class PlayerView {
    */
   show(t: number, motion?: Partial<Motion>): void {
     const index = clampFrameIndex(t, this.video.numFrames);
-    this.lastAsked = performance.now();
+    const now = performance.now();
+    // Asked for again within IDLE_MS (a held key): a frame on screen for a moment (see paint).
+    const moving = now - this.lastAsked < IDLE_MS;
+    this.lastAsked = now;
     this.scheduleUpgrade(IDLE_MS);
-    if (motion) this.motion = { ...this.motion, ...motion };
+    this.scheduleSettle(IDLE_MS);
+    // A held key: the frames passed are not waited for (FrameCache: Motion.held).
+    this.motion = { ...this.motion, ...motion, held: moving };
     this.cache.setMotion(this.motion);
     this.wanted = index;
     this.view.canvas.dataset.wanted = String(index);
     const cached = this.cache.get(index);
     if (cached) {
-      this.paint(cached, index);
+      this.paint(cached, index, moving);
       // Moving the window (aborts, new fetches, evictions) waits until the frame is on screen.
       this.cursorAfterPaint(index);
       return;
@@ -327,7 +348,7 @@ export class PlayerView {
     this.setWaiting(true);
     this.cache.setCursor(index).then(
       (frame) => {
-        if (this.wanted === index && !this.disposed) this.paint(frame, index);
+        if (this.wanted === index && !this.disposed) this.paint(frame, index, performance.now() - this.lastAsked < IDLE_MS);
       },
       (err: unknown) => {
         if (isAbortError(err) || this.wanted !== index || this.disposed) return;
@@ -416,6 +437,7 @@ export class PlayerView {
     if (!p) return;
     cancelAnimationFrame(p.raf);
     this.play = null;
+    this.scheduleSettle(IDLE_MS);
     this.motion = { ...this.motion, playing: false };
     this.cache.setMotion(this.motion);
     this.view.canvas.dataset.playing = "false";
@@ -433,6 +455,7 @@ export class PlayerView {
     for (const off of this.offs) off();
     if (this.overlayFrame) cancelAnimationFrame(this.overlayFrame);
     if (this.upgradeTimer !== null) clearTimeout(this.upgradeTimer);
+    if (this.settleTimer !== null) clearTimeout(this.settleTimer);
     this.upgrading?.abort();
     this.cache.dispose();
     this.pool?.dispose();
@@ -456,7 +479,7 @@ export class PlayerView {
         p.k += 1;
         this.wanted = next;
         this.view.canvas.dataset.wanted = String(next);
-        this.paint(frame, next);
+        this.paint(frame, next, true);
         void this.cache.setCursor(next).catch(() => undefined);
         this.playStats.shown += 1;
         if (now > due + period) {
@@ -474,6 +497,50 @@ export class PlayerView {
     p.raf = requestAnimationFrame((t) => {
       this.tick(t);
     });
+  }
+
+  private scheduleSettle(delay: number): void {
+    if (this.disposed || this.settleTimer !== null) return;
+    this.settleTimer = setTimeout(() => {
+      this.settleTimer = null;
+      this.settle();
+    }, delay);
+  }
+
+  /**
+   * A frame arrived while the player waits for a later one (a held key outran the decoder):
+   * one on the way from the frame on screen to the one asked for is shown meanwhile, so the
+   * picture keeps moving and a slow decoder skips frames rather than freezing it.
+   */
+  private arrived(index: number): void {
+    if (this.disposed || this.play || !this.waiting || !this.motion.held) return;
+    const shown = this.view.frameIndex;
+    const d = this.motion.direction;
+    if (shown === null || (index - shown) * d <= 0 || (this.wanted - index) * d <= 0) return;
+    const frame = this.cache.peek(index);
+    if (frame) this.paint(frame, index, true, true);
+  }
+
+  /**
+   * Idle again (no frame asked for in IDLE_MS): frames behind the cursor are prefetched again,
+   * and the frame on screen, if drawn with the fast filter, is drawn at full quality.
+   */
+  private settle(): void {
+    if (this.disposed || this.play) return;
+    const since = performance.now() - this.lastAsked;
+    if (since < IDLE_MS) {
+      this.scheduleSettle(IDLE_MS - since);
+      return;
+    }
+    if (this.motion.held) {
+      this.motion = { ...this.motion, held: false };
+      this.cache.setMotion(this.motion);
+      void this.cache.setCursor(this.wanted).catch(() => undefined);
+    }
+    if (!this.view.drawnFast) return;
+    const index = this.view.frameIndex;
+    const frame = index === null ? undefined : this.cache.peek(index);
+    if (index !== null && frame) this.paint(frame, index);
   }
 
   /** Look for a frame to give its fit-size copy once the player is idle (see the top). */
@@ -533,11 +600,17 @@ export class PlayerView {
     return x === undefined || y === undefined ? null : { x, y };
   }
 
-  private paint(frame: PlayerFrame, index: number): void {
+  /**
+   * Draw a frame; `fast` while it is on screen for a moment only (held keys, playback): a full
+   * frame is then filtered cheaply (ZoomView.draw), and drawn again at full quality once the
+   * player has been idle for IDLE_MS (settle).
+   */
+  private paint(frame: PlayerFrame, index: number, fast = false, onTheWay = false): void {
     this.cache.pin(index);
-    this.view.draw(frame.full, index, frame.fitted);
+    this.view.draw(frame.full, index, frame.fitted, fast);
+    if (this.view.drawnFast) this.scheduleSettle(IDLE_MS);
     this.view.canvas.dataset.cached = String(this.cache.cachedIndices.length);
-    this.setWaiting(false);
+    if (!onTheWay) this.setWaiting(false);
     this.updatePointData();
     this.drawOverlay();
     playerProbe()?.drawn(index, this.view.canvas);

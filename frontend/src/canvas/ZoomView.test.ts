@@ -89,6 +89,25 @@ describe("ZoomView (fitted, before any zoom)", () => {
     expect(ctx.drawImage.mock.calls.at(-1)?.[0]).toBe(full);
   });
 
+  it("draws a frame shown for a moment with the fast filter, and says so", () => {
+    const { canvas, ctx } = fakeCanvas(800, 600);
+    const view = new ZoomView(canvas, { width: 1920, height: 1080 });
+    const full = bitmap(1920, 1080, 1);
+    view.draw(full, 3, null, true);
+    expect(ctx.imageSmoothingQuality).toBe("low");
+    expect(view.drawnFast).toBe(true);
+    view.draw(full, 3);
+    expect(ctx.imageSmoothingQuality).toBe("high");
+    expect(view.drawnFast).toBe(false);
+    // A pre-scaled copy is a ~1:1 draw anyway: nothing to draw again later.
+    view.draw(full, 4, bitmap(800, 450, 2), true);
+    expect(view.drawnFast).toBe(false);
+    // Not downscaled (zoomed in): the filter does not matter.
+    const small = new ZoomView(fakeCanvas(800, 600).canvas, { width: 320, height: 180 });
+    small.draw(bitmap(320, 180), 0, null, true);
+    expect(small.drawnFast).toBe(false);
+  });
+
   it("keeps the previous frame when a bitmap was closed under it", () => {
     const { canvas, ctx } = fakeCanvas(100, 100);
     const view = new ZoomView(canvas, { width: 100, height: 100 });

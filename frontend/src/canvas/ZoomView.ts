@@ -42,6 +42,8 @@ export class ZoomView {
   private vp: Viewport = { scale: 1, offsetX: 0, offsetY: 0 };
   private bitmap: FrameBitmap | null = null;
   private fitted: FrameBitmap | null = null;
+  private fast = false;
+  private drewFast = false;
   private index: number | null = null;
   private placeholder = "";
   private readonly resizeObserver: ResizeObserver | null = null;
@@ -150,11 +152,15 @@ export class ZoomView {
 
   /**
    * Show `bitmap` as frame `index`. `fitted`: the same frame already scaled to the size it is
-   * drawn at (fit zoom), drawn instead whenever the frame's rectangle has that size.
+   * drawn at (fit zoom), drawn instead whenever the frame's rectangle has that size. `fast`: a
+   * frame that is on screen for a moment only (a held key, playback): a full frame drawn
+   * downscaled is filtered bilinearly (≈ 1 ms at 1080p) rather than with mipmaps (≈ 8 ms);
+   * `drawnFast` then says so, and the caller draws it again once the motion stops.
    */
-  draw(bitmap: FrameBitmap, index: number, fitted: FrameBitmap | null = null): void {
+  draw(bitmap: FrameBitmap, index: number, fitted: FrameBitmap | null = null, fast = false): void {
     this.bitmap = bitmap;
     this.fitted = fitted;
+    this.fast = fast;
     this.index = index;
     this.placeholder = "";
     this.paint();
@@ -171,6 +177,11 @@ export class ZoomView {
 
   redraw(): void {
     this.paint();
+  }
+
+  /** The frame on screen was drawn downscaled with the fast filter (see draw). */
+  get drawnFast(): boolean {
+    return this.drewFast;
   }
 
   clientToVideo(client: Point): Point {
@@ -216,6 +227,7 @@ export class ZoomView {
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.fillStyle = "#111418";
     ctx.fillRect(0, 0, canvas.width, canvas.height);
+    this.drewFast = false;
     if (!this.bitmap) {
       delete canvas.dataset.frame;
       if (this.placeholder) {
@@ -233,12 +245,15 @@ export class ZoomView {
     // The pre-scaled copy when it has the rectangle's size (to under a pixel): a ~1:1 draw.
     const src = f && Math.abs(f.width - r.width) <= 1 && Math.abs(f.height - r.height) <= 1 ? f : this.bitmap;
     ctx.imageSmoothingEnabled = src === f || this.vp.scale < 2;
-    ctx.imageSmoothingQuality = src === f ? "low" : "high";
+    // Filtering a downscale with mipmaps costs the page ≈ 8 ms a 1080p frame; bilinear ≈ 1 ms.
+    const fast = src !== f && this.fast && this.vp.scale < 1;
+    ctx.imageSmoothingQuality = src === f || fast ? "low" : "high";
     try {
       ctx.drawImage(src, 0, 0, src.width, src.height, r.x, r.y, r.width, r.height);
     } catch {
       return; // a bitmap closed under us (evicted): the next show() repaints
     }
+    this.drewFast = fast;
     this.decorate?.(ctx, this.vp, this.dpr);
     if (this.index !== null) canvas.dataset.frame = String(this.index);
   }

@@ -7,7 +7,8 @@ import { imageBitmapLoader } from "./FrameCache";
  * between key presses. `fitted` also scales a frame in the worker to the size a view draws it
  * at (a plain ~1:1 draw then, where drawing the full frame downscaled costs the page ≈ 4–5 ms
  * of filtering per frame at 720p and 1080p). Loads go to the least busy worker; an aborted load is cancelled in its
- * worker (its fetch stops; a bitmap already decoded is closed there). Where workers are not
+ * worker (its fetch stops, or it is never decoded; a decode already running ends, and its
+ * frame goes to `onLate`). Where workers are not
  * available (tests, old browsers) it falls back to decoding with createImageBitmap here.
  */
 
@@ -42,6 +43,13 @@ export class DecoderPool {
   private readonly workers: Worker[] = [];
   private readonly busy: number[] = [];
   private readonly pending = new Map<number, Pending>();
+  /** Loads aborted before their answer came: id → frame index (a decode may still end). */
+  private readonly abandoned = new Map<number, number>();
+  /**
+   * A frame whose load was aborted while the worker decoded it (its decode cannot be stopped):
+   * the owner may keep it (FrameCache.offer) and must then close it. Unset: it is closed.
+   */
+  onLate: ((t: number, bitmap: ImageBitmap) => void) | null = null;
   private nextId = 1;
 
   constructor(urlFor: (t: number) => string, size = 2, makeWorker: (() => Worker) | null = defaultWorker) {
@@ -59,8 +67,8 @@ export class DecoderPool {
       this.workers.push(w);
       this.busy.push(0);
     }
-    this.load = (t, signal) => this.request({ url: urlFor(t) }, signal);
-    this.fitted = (t, size, signal) => this.request({ url: urlFor(t), fit: size }, signal);
+    this.load = (t, signal) => this.request({ url: urlFor(t) }, signal, t);
+    this.fitted = (t, size, signal) => this.request({ url: urlFor(t), fit: size }, signal, null);
   }
 
   get size(): number {
@@ -71,9 +79,11 @@ export class DecoderPool {
     for (const w of this.workers) w.terminate();
     for (const p of this.pending.values()) p.reject(abortError());
     this.pending.clear();
+    this.abandoned.clear();
+    this.onLate = null;
   }
 
-  private request(job: { url: string; fit?: { width: number; height: number } }, signal: AbortSignal): Promise<ImageBitmap> {
+  private request(job: { url: string; fit?: { width: number; height: number } }, signal: AbortSignal, frame: number | null): Promise<ImageBitmap> {
     if (signal.aborted) return Promise.reject(abortError());
     const id = this.nextId++;
     let worker = 0;
@@ -87,6 +97,7 @@ export class DecoderPool {
           const p = this.pending.get(id);
           if (!p) return;
           this.pending.delete(id);
+          if (frame !== null) this.abandoned.set(id, frame);
           this.busy[worker] = (this.busy[worker] ?? 1) - 1;
           this.workers[worker]?.postMessage({ id, cancel: true });
           p.reject(abortError());
@@ -100,7 +111,11 @@ export class DecoderPool {
   private settle(worker: number, msg: WorkerAnswer): void {
     const p = this.pending.get(msg.id);
     if (!p) {
-      msg.bitmap?.close(); // cancelled meanwhile
+      // Cancelled meanwhile: a frame that was decoding goes to onLate, anything else is dropped.
+      const frame = this.abandoned.get(msg.id);
+      this.abandoned.delete(msg.id);
+      if (msg.bitmap && frame !== undefined && this.onLate) this.onLate(frame, msg.bitmap);
+      else msg.bitmap?.close();
       return;
     }
     this.pending.delete(msg.id);

@@ -3,7 +3,8 @@ import { DecodeQueue } from "./decodeQueue";
 /**
  * Fetches frames and decodes them into ImageBitmaps off the main thread (the refiner's player
  * keeps one or two of these busy), one decode at a time, the earliest asked first. Messages:
- * {id, url, fit} to load, {id, cancel: true} to abort; answers {id, bitmap} (transferred) or
+ * {id, url, fit} to load, {id, cancel: true} to abort (a load still fetching or waiting is
+ * dropped; one decoding ends and is answered); answers {id, bitmap} (transferred) or
  * {id, error, aborted}; with `fit`, the bitmap is the frame scaled to that size.
  */
 
@@ -69,13 +70,10 @@ async function load(msg: LoadMessage): Promise<void> {
     done: (result) => {
       running.delete(msg.id);
       if ("output" in result) {
+        // Sent even when the load was cancelled while it decoded: the page may still keep it
+        // (decoderPool.ts: onLate), and a decode thrown away is a held key's frame lost.
         const bitmap = result.output;
-        if (controller.signal.aborted) {
-          bitmap.close();
-          fail(msg.id, "aborted", true);
-        } else {
-          self.postMessage({ id: msg.id, bitmap }, { transfer: [bitmap] });
-        }
+        self.postMessage({ id: msg.id, bitmap }, { transfer: [bitmap] });
       } else if ("error" in result) {
         fail(msg.id, result.error, controller.signal.aborted);
       } else {
