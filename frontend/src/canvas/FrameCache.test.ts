@@ -254,55 +254,72 @@ describe("motion-aware prefetching", () => {
   it("holds no more than its window and spares, whatever the motion", async () => {
     const l = controllableLoader();
     const cache = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, spare: 2, maxConcurrent: 50, release: l.release });
+    // Every load asked for lands, the prefetches each landing starts too.
+    const drain = async () => {
+      while (l.pending.size > 0) await l.finish(...[...l.pending.keys()]);
+    };
     for (let t = 0; t < 120; t += 5) {
       cache.setMotion({ direction: 1, step: 5, playing: false });
       void cache.setCursor(t).catch(() => undefined);
-      await l.finish(...[...l.pending.keys()]);
+      await drain();
       expect(cache.cachedIndices.length).toBeLessThanOrEqual(cache.capacity);
     }
     cache.setMotion({ direction: -1, step: 1, playing: true });
     void cache.setCursor(100).catch(() => undefined);
-    await l.finish(...[...l.pending.keys()]);
+    await drain();
     const kept = cache.cachedIndices;
     expect(kept.length).toBeLessThanOrEqual(cache.capacity);
     // Playing backward: the frames ahead (lower indices) are there.
     expect(kept).toEqual(expect.arrayContaining([100, 99, 95, 92]));
   });
 
-  it("aborts loads that fell out of the leaning window", () => {
+  it("aborts loads that fell out of the leaning window", async () => {
     const l = controllableLoader();
     const cache = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, maxConcurrent: 50, release: l.release });
     void cache.setCursor(50).catch(() => undefined);
+    await l.finish(50);
     expect(l.pending.has(57)).toBe(true);
     cache.setMotion({ direction: -1, step: 1, playing: false });
     void cache.setCursor(50).catch(() => undefined);
     expect(l.pending.get(57)?.signal.aborted ?? true).toBe(true);
     expect(l.pending.has(43)).toBe(true);
   });
-  it("while a key is held, stops waiting for the frames the cursor passed and skips ahead", () => {
+  it("while a key is held, stops waiting for the frames the cursor passed and skips ahead", async () => {
     const l = controllableLoader();
     const cache = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, maxConcurrent: 4, release: l.release });
     cache.setMotion({ direction: 1, step: 1, playing: false, held: true });
     void cache.setCursor(50).catch(() => undefined);
-    // Only the cursor and frames ahead: nothing behind is asked for.
-    expect([...l.pending.keys()].sort((a, b) => a - b)).toEqual([50, 51, 52, 53]);
+    await l.finish(50);
+    // Only frames ahead: nothing behind is asked for.
+    expect([...l.pending.keys()].sort((a, b) => a - b)).toEqual([51, 52, 53, 54]);
     // The decoder is slow: none arrived, and the key moved the cursor twice.
     void cache.setCursor(51).catch(() => undefined);
-    void cache.setCursor(52).catch(() => undefined);
-    expect(l.pending.get(50)?.signal.aborted).toBe(true);
+    void cache.setCursor(53).catch(() => undefined);
     expect(l.pending.get(51)?.signal.aborted).toBe(true);
-    expect(l.pending.get(52)?.signal.aborted).toBe(false);
-    expect(l.started.filter((i) => i < 52 && i !== 50 && i !== 51)).toEqual([]);
-    expect(cache.loadingIndices).toEqual([52, 53, 54, 55]);
-    // Let go: the frames behind are prefetched again.
-    cache.setMotion({ direction: 1, step: 1, playing: false, held: false });
-    void cache.setCursor(52).catch(() => undefined);
-    expect(cache.loadingIndices).toEqual([52, 53, 54, 55]);
+    expect(l.pending.get(52)?.signal.aborted).toBe(true);
+    expect(l.pending.get(53)?.signal.aborted).toBe(false);
+    expect(l.started.filter((i) => i < 50)).toEqual([]);
+    expect(cache.loadingIndices).toEqual([53, 54, 55, 56]);
     cache.dispose();
+    // Not held: frames behind are prefetched too.
     const c2 = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, maxConcurrent: 8, release: l.release });
     void c2.setCursor(52).catch(() => undefined);
+    await l.finish(52);
     expect(c2.loadingIndices).toContain(51);
     c2.dispose();
+  });
+
+  it("loads a frame nothing asked for yet (a jump) alone, and prefetches once it landed", async () => {
+    const l = controllableLoader();
+    const cache = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, maxConcurrent: 4, release: l.release });
+    void cache.setCursor(120).catch(() => undefined);
+    expect([...l.pending.keys()]).toEqual([120]);
+    await l.finish(120);
+    expect([...l.pending.keys()].sort((a, b) => a - b)).toEqual([118, 119, 121, 122]);
+    // A frame already on its way is not a jump: the prefetches go on around it.
+    void cache.setCursor(121).catch(() => undefined);
+    expect(l.pending.has(121)).toBe(true);
+    cache.dispose();
   });
 
   it("keeps a frame decoded for an aborted load when it is in the window, else releases it", async () => {

@@ -213,8 +213,12 @@ export class FrameCache<B = ImageBitmap> {
         this.inFlight.delete(i);
       }
     }
+    // The player (motion-aware mode): a frame nothing had asked for yet (a jump) is loaded
+    // alone, its fetch and decode sharing no core or connection with prefetches, which start
+    // once it has landed (start → pump).
+    const cold = this.window !== null && !this.frames.has(this.cursor) && !this.inFlight.has(this.cursor);
     const wanted = this.fetch(this.cursor);
-    this.pump();
+    if (!cold) this.pump();
     this.evict();
     return wanted;
   }

@@ -1,13 +1,15 @@
 /**
- * One decode at a time, most urgent first (frameDecoder.worker.ts).
+ * A bounded number of decodes at a time, most urgent first (frameDecoder.worker.ts: two).
  *
  * The browser decodes a createImageBitmap() call on a thread pool of its own, so a worker that
  * starts every fetched frame's decode at once runs up to four JPEG decodes in parallel — on a
  * two-core machine they take the cores from the page and the compositor, and the frame a key
- * asked for is painted late. Fetches still overlap (they wait on the network, not a core); a
- * fetched frame waits here until the decode before it is done, and the frame asked for first
- * (the lowest id: FrameCache asks for the cursor first, then the nearest frames) goes next.
- * A job cancelled while it waits is never decoded.
+ * asked for is painted late. One at a time, though, a 1080p decode (≈ 24 ms on the bench
+ * machine under load) barely keeps up with a held key's 30 repeats a second; two keep up
+ * with room to spare. Fetches still overlap (they wait on the network, not a core); a
+ * fetched frame waits here until a slot is free, and the frame asked for first (the lowest
+ * id: FrameCache asks for the cursor first, then the nearest frames) goes next. A job
+ * cancelled while it waits is never decoded.
  */
 
 export interface DecodeJob<I, O> {

@@ -2,7 +2,7 @@ import { DecodeQueue } from "./decodeQueue";
 
 /**
  * Fetches frames and decodes them into ImageBitmaps off the main thread (the refiner's player
- * keeps one or two of these busy), one decode at a time, the earliest asked first. Messages:
+ * keeps one or two of these busy), at most two decodes at a time, the earliest asked first. Messages:
  * {id, url, fit} to load, {id, cancel: true} to abort (a load still fetching or waiting is
  * dropped; one decoding ends and is answered); answers {id, bitmap} (transferred) or
  * {id, error, aborted}; with `fit`, the bitmap is the frame scaled to that size.
@@ -33,8 +33,8 @@ async function decode(job: { blob: Blob; fit: LoadMessage["fit"] }): Promise<Ima
 }
 
 const running = new Map<number, AbortController>();
-// One decode at a time per worker (decodeQueue.ts says why); fetches overlap.
-const decodes = new DecodeQueue(decode);
+// At most two decodes at a time per worker (decodeQueue.ts says why); fetches overlap.
+const decodes = new DecodeQueue(decode, 2);
 
 self.addEventListener("message", (event: MessageEvent<LoadMessage | CancelMessage>) => {
   const msg = event.data;
