@@ -1,4 +1,5 @@
 import { afterEach, describe, expect, it, vi } from "vitest";
+import { fakeCanvas } from "./fakeCanvas.testing";
 import { DecoderPool } from "./decoderPool";
 import { FrameCache } from "./FrameCache";
 import { DEFAULT_BUDGET_BYTES, FITTED_MAX_SCALE, PlayerView, decoderWorkers, fittedSize, framesForBudget, nextToFit } from "./PlayerView";
@@ -74,30 +75,6 @@ describe("which frame gets its fit-size copy next (nextToFit)", () => {
     expect(nextToFit(0, { direction: 1, step: 1, playing: false }, 4, 5, all)).toBe(0);
   });
 });
-
-/** A canvas stand-in for the player's two canvases (the 2D calls it needs, a CSS box). */
-function fakeCanvas(cssWidth: number, cssHeight: number) {
-  const drawn: unknown[] = [];
-  const ctx = {
-    setTransform: vi.fn(),
-    fillRect: vi.fn(),
-    clearRect: vi.fn(),
-    fillStyle: "",
-    imageSmoothingEnabled: true,
-    imageSmoothingQuality: "low",
-    drawImage: vi.fn((img: unknown) => drawn.push(img)),
-  };
-  const canvas = {
-    width: 300,
-    height: 150,
-    dataset: {} as Record<string, string>,
-    getContext: () => ctx,
-    getBoundingClientRect: () => ({ left: 0, top: 0, width: cssWidth, height: cssHeight }),
-    addEventListener: vi.fn(),
-    removeEventListener: vi.fn(),
-  };
-  return { canvas: canvas as unknown as HTMLCanvasElement, ctx, drawn };
-}
 
 /** Decoding workers by hand: the test answers each load (or a cancelled one that was decoding). */
 function handWorkers() {

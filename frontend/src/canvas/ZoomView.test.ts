@@ -1,29 +1,7 @@
 import { describe, expect, it, vi } from "vitest";
+import { fakeCanvas } from "./fakeCanvas.testing";
 import { FrameStage } from "./FrameStage";
 import { ZoomView } from "./ZoomView";
-
-/** A canvas stand-in: records drawImage calls, has a CSS box and a dataset. */
-function fakeCanvas(cssWidth: number, cssHeight: number) {
-  const draws: number[][] = [];
-  const ctx = {
-    setTransform: vi.fn(),
-    fillRect: vi.fn(),
-    fillStyle: "",
-    imageSmoothingEnabled: true,
-    imageSmoothingQuality: "low",
-    drawImage: vi.fn((_img: unknown, ...args: number[]) => draws.push(args)),
-  };
-  const canvas = {
-    width: 300,
-    height: 150,
-    dataset: {} as Record<string, string>,
-    getContext: () => ctx,
-    getBoundingClientRect: () => ({ left: 0, top: 0, width: cssWidth, height: cssHeight }),
-    addEventListener: vi.fn(),
-    removeEventListener: vi.fn(),
-  };
-  return { canvas: canvas as unknown as HTMLCanvasElement, ctx, draws };
-}
 
 const bitmap = (width: number, height: number, tag = 0) => ({ width, height, tag }) as unknown as ImageBitmap;
 
