@@ -47,7 +47,7 @@ test("review: tracks overlaid, history and comparison, return with a comment, ac
   await expect(page.locator(PLAYER)).toHaveAttribute("data-point-visible", "true");
   await expect(page.getByRole("button", { name: new RegExp(`Track ${String(fx.trackId)}`) })).toBeVisible();
   await expect(page.getByText(new RegExp(`phase 2 · ${fx.refiners[0] ?? ""}`))).toBeVisible();
-  await expect(page.getByTestId("compare-summary")).toContainText("1 frames moved by more than ½ px");
+  await expect(page.getByTestId("compare-summary")).toContainText("1 frame moved by more than ½ px");
   await expect(page.getByTestId("compare-summary")).toContainText("max 5.00 px");
   await page.screenshot({ path: "/tmp/shots/review.png" });
 

@@ -123,7 +123,7 @@ export function RevisionComparison({
           {c && (
             <>
               <p className="compare-summary" data-testid="compare-summary">
-                {c.frames_moved} frames moved by more than ½ px (mean {c.mean_moved_px?.toFixed(2) ?? "—"} px, max {c.max_moved_px?.toFixed(2) ?? "—"} px over the
+                {c.frames_moved} {c.frames_moved === 1 ? "frame" : "frames"} moved by more than ½ px (mean {c.mean_moved_px?.toFixed(2) ?? "—"} px, max {c.max_moved_px?.toFixed(2) ?? "—"} px over the
                 frames visible in both); {c.flips_to_hidden} made hidden, {c.flips_to_visible} made visible.
               </p>
               <div className="table-scroll changed-scroll">
