@@ -235,10 +235,6 @@ export class FrameCache<B = ImageBitmap> {
   }
 
   /**
-   * Keep frame `index` even outside the window (the frame on screen must stay drawable while
-   * the cursor waits for a far-away frame); null unpins.
-   */
-  /**
    * A frame decoded for a load that was aborted (its decode was already running): kept when it
    * is in the window and not cached yet; released otherwise. True when kept.
    */
@@ -253,6 +249,10 @@ export class FrameCache<B = ImageBitmap> {
     return true;
   }
 
+  /**
+   * Keep frame `index` even outside the window (the frame on screen must stay drawable while
+   * the cursor waits for a far-away frame); null unpins.
+   */
   pin(index: number | null): void {
     this.pinned = index;
     this.evict();

@@ -26,7 +26,7 @@ import { ZoomView } from "./ZoomView";
  * Drawing a frame downscaled makes the page filter all its pixels (≈ 4–5 ms a frame at 720p
  * and 1080p on the bench machine), between the key and the paint; drawing a copy already at
  * the drawn size is a ~1:1 blit (≈ 1 ms). Frames are loaded full-size first (what a held key
- * or playback needs, as fast as one decoder goes); the copies are made in the worker while
+ * or playback needs, as fast as the decoder goes); the copies are made in the worker while
  * the player is idle — no load running, no frame asked for in the last IDLE_MS, not playing —
  * nearest the cursor first, and a frame is drawn from its copy once it has one. A frame shown
  * for a moment only (asked for within IDLE_MS of the one before: a held key; playback) that has
