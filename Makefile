@@ -54,8 +54,8 @@ run: $(VENV)/.installed frontend/node_modules/.installed frontend/dist/index.htm
 	$(BIN)/tracklabel serve --host $(HOST) --port $(PORT)
 
 lint: $(VENV)/.installed frontend/node_modules/.installed e2e/node_modules/.installed
-	$(BIN)/ruff check backend migrations bench
-	$(BIN)/ruff format --check backend migrations bench
+	$(BIN)/ruff check backend migrations bench e2e/nginx-proxy.py
+	$(BIN)/ruff format --check backend migrations bench e2e/nginx-proxy.py
 	cd backend && $(BIN)/mypy tracklabel
 	@# The frontend's API types must match the backend's OpenAPI (frontend/src/api/contract.ts).
 	@mkdir -p var && $(BIN)/tracklabel openapi var/openapi.check.json

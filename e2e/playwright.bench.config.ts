@@ -1,3 +1,4 @@
+import { existsSync } from "node:fs";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
 import { defineConfig } from "@playwright/test";
@@ -14,6 +15,11 @@ process.env.TRACKLABEL_E2E_PORT = String(port);
 const baseURL = process.env.E2E_BASE_URL ?? `http://127.0.0.1:${port}`;
 const here = path.dirname(fileURLToPath(import.meta.url));
 const storageState = path.join(here, ".auth", `admin-${port}.json`);
+// Frames as production serves them: nginx in front of the app (deploy/nginx.conf, serving the
+// frame files itself), where nginx is installed; TRACKLABEL_E2E_PROXY=none for the app alone.
+// Each benchmark prints who served its frames.
+const nginxInstalled = ["/usr/sbin/nginx", "/usr/local/sbin/nginx", "/usr/bin/nginx"].some((p) => existsSync(p));
+const proxy = process.env.TRACKLABEL_E2E_PROXY ?? (nginxInstalled ? "nginx" : "none");
 
 
 export default defineConfig({
@@ -45,6 +51,6 @@ export default defineConfig({
         stdout: "pipe",
         stderr: "pipe",
         gracefulShutdown: { signal: "SIGTERM", timeout: 10_000 },
-        env: { TRACKLABEL_E2E_PORT: String(port) },
+        env: { TRACKLABEL_E2E_PORT: String(port), TRACKLABEL_E2E_PROXY: proxy },
       },
 });

@@ -32,10 +32,23 @@ export TRACKLABEL_ENTRIES_PER_ADDRESS=100000
 # Drop the redrawn progress-bar lines; the per-video summary lines stay.
 "$tracklabel" seed-demo 2>&1 | sed '/━/d'
 
+# TRACKLABEL_E2E_PROXY=nginx (the browser benchmarks, where nginx is installed): the
+# production topology of docker-compose.yml, nginx on the port serving frames itself in front
+# of the app on port + 1000 (nginx-proxy.py).
+app_port="$port"
+if [[ "${TRACKLABEL_E2E_PROXY:-}" == nginx ]]; then
+  app_port=$((port + 1000))
+fi
+
 # Not exec: the EXIT trap must run to delete the var dir when Playwright stops the server.
 # The server logs a JSON line per request: keep those of failed requests (4xx, 5xx) only.
-"$tracklabel" serve --host 127.0.0.1 --port "$port" \
+"$tracklabel" serve --host 127.0.0.1 --port "$app_port" \
   2> >(grep --line-buffered -v '"msg":"http.request".*"status":[23][0-9][0-9]' >&2) &
 server=$!
-trap 'kill "$server" 2>/dev/null || true; wait "$server" 2>/dev/null || true; cleanup' EXIT INT TERM
-wait "$server"
+proxy=""
+if [[ "$app_port" != "$port" ]]; then
+  "$repo/.venv/bin/python" "$here/nginx-proxy.py" "$port" "$app_port" "$var_dir/media" "$var_dir/nginx" &
+  proxy=$!
+fi
+trap 'kill $server $proxy 2>/dev/null || true; wait 2>/dev/null || true; cleanup' EXIT INT TERM
+wait -n

@@ -269,6 +269,15 @@ async function openPlayer(context: BrowserContext, track: BenchTrack): Promise<P
   return page;
 }
 
+/**
+ * Who answers frame requests: "nginx" behind the production proxy (deploy/nginx.conf serves the
+ * files itself: playwright.bench.config.ts), else "the app".
+ */
+async function framesServedBy(page: Page, videoId: number): Promise<string> {
+  const server = await page.evaluate(async (id) => (await fetch(`/api/videos/${String(id)}/frames/0`, { credentials: "same-origin" })).headers.get("server"), videoId);
+  return server?.startsWith("nginx") ? "nginx (deploy/nginx.conf)" : "the app (no proxy)";
+}
+
 /** The wall clock in ms with sub-ms precision (Node's), comparable with a page's timeOrigin + now(). */
 const epochNow = () => performance.timeOrigin + performance.now();
 
@@ -376,6 +385,7 @@ for (const size of [
     const canvasBox = await page.locator(PLAYER).boundingBox();
     if (!canvasBox) throw new Error("no player canvas");
     const capacity = Number(await page.locator(PLAYER).getAttribute("data-capacity"));
+    const servedBy = await framesServedBy(page, track.videoId);
 
     // 1. Warm steps: go to START (held keys do it), settle, then step.
     await page.keyboard.press("Home");
@@ -419,7 +429,18 @@ for (const size of [
     }
     expect(targets.length, "cold-jump targets found").toBe(jumps);
     const coldMs: number[] = [];
+    // Each jump's parts: the frame's request sent and answered, the frame drawn (after the click).
+    const coldParts = { sent: [] as number[], answered: [] as number[], drawn: [] as number[], painted: [] as number[] };
     let coldWrong = 0;
+    const origin = await page.evaluate(() => performance.timeOrigin);
+    const frameRequests: { url: string; start: number; end: number }[] = [];
+    const onFrameRequest = (r: import("@playwright/test").Request) => {
+      if (!r.url().includes("/frames/")) return;
+      const t = r.timing();
+      frameRequests.push({ url: r.url(), start: t.startTime - origin, end: t.startTime - origin + t.responseEnd });
+    };
+    page.context().on("requestfinished", onFrameRequest);
+    if (traceDir) await browser.startTracing(page, { path: `${traceDir}/cold-${String(size.height)}.json`, screenshots: false, categories });
     for (const f of targets) {
       const k0 = (await keys(page)).length;
       const d0 = (await draws(page)).length;
@@ -429,9 +450,20 @@ for (const size of [
       const k = (await keys(page)).slice(k0).find((e) => e.key === "pointer");
       const drawn = (await draws(page)).slice(d0);
       const d = drawn.find((x) => x.frame === f);
-      if (k && d) coldMs.push(d.paintedAt - k.t);
+      if (k && d) {
+        coldMs.push(d.paintedAt - k.t);
+        const r = frameRequests.find((x) => x.url.endsWith(`/frames/${String(f)}`) && x.start >= k.t - 1);
+        if (r) {
+          coldParts.sent.push(r.start - k.t);
+          coldParts.answered.push(r.end - k.t);
+        }
+        coldParts.drawn.push(d.drawnAt - k.t);
+        coldParts.painted.push(d.paintedAt - d.drawnAt);
+      }
       coldWrong += wrongStamps(drawn);
     }
+    page.context().off("requestfinished", onFrameRequest);
+    if (traceDir) await browser.stopTracing();
     expect(coldMs.length).toBe(targets.length);
 
     // 3. Playback at the video's fps from frame 0, for 300 frames.
@@ -499,7 +531,9 @@ for (const size of [
     const latePct = (100 * late) / Math.max(1, shown);
     const wrong = player.wrong + base.wrong + coldWrong + playWrong + forward.wrong + backward.wrong;
     const pass = (ok: boolean) => (ok ? "PASS" : "FAIL");
-    console.log(`BENCH player ${label} (${String(FRAMES)} frames, JPEG q90, Chromium ${browser.version()} headless, canvas ${String(Math.round(canvasBox.width))}×${String(Math.round(canvasBox.height))} CSS px)`);
+    console.log(
+      `BENCH player ${label} (${String(FRAMES)} frames, JPEG q90, Chromium ${browser.version()} headless, canvas ${String(Math.round(canvasBox.width))}×${String(Math.round(canvasBox.height))} CSS px, frames served by ${servedBy})`,
+    );
     console.log(`  ±1 step  player ${pct(player.one)} | bare ${pct(base.one)} | p95 ratio ${ratio.toFixed(2)} (target ≤ ${String(TARGETS.stepRatio)}): ${pass(ratio <= TARGETS.stepRatio)}`);
     console.log(`  ±5 step  player ${pct(player.five)} | bare ${pct(base.five)} | p95 ratio ${ratio5.toFixed(2)} (target ≤ ${String(TARGETS.stepRatio)}): ${pass(ratio5 <= TARGETS.stepRatio)}`);
     console.log(
@@ -511,6 +545,9 @@ for (const size of [
     console.log(`    the 3 longest, D: ${forward.longest.map(describeTiming).join("; ")}`);
     console.log(`    the 3 longest, A: ${backward.longest.map(describeTiming).join("; ")}`);
     console.log(`  cold jump (timeline click → painted) ${pct(coldMs)} (target p95 ≤ ${String(TARGETS.coldP95Ms)}): ${pass(coldP95 <= TARGETS.coldP95Ms)}`);
+    console.log(
+      `    cold jumps' parts after the click: request sent ${pct(coldParts.sent)}; answered ${pct(coldParts.answered)}; drawn ${pct(coldParts.drawn)}; then painted ${pct(coldParts.painted)}`,
+    );
     console.log(`  playback at ${String(FPS)} fps: ${String(shown)} frames shown, ${String(late)} late = ${latePct.toFixed(2)} % (target < ${String(TARGETS.latePct)} %): ${pass(latePct < TARGETS.latePct)}; in order: ${String(inOrder)}`);
     console.log(`  peak JS heap ${(heapPeak / 2 ** 20).toFixed(1)} MiB; decoded frames held ${String(maxCached)} (capacity ${String(capacity)}); painted frames with a wrong stamp: ${String(wrong)}`);
     expect(wrong, "every painted frame shows its own stamp").toBe(0);
@@ -558,6 +595,7 @@ test(`memory: a ${String(MEMORY_FRAMES)}-frame 1080p video held end to end stays
     const heap = new HeapSampler(cdp);
     await heap.start();
     const capacity = Number(await page.locator(PLAYER).getAttribute("data-capacity"));
+    const servedBy = await framesServedBy(page, track.videoId);
     await page.waitForTimeout(1500);
     const rssStart = rendererRssKiB(pid);
     let rssPeak = rssStart;
@@ -588,7 +626,7 @@ test(`memory: a ${String(MEMORY_FRAMES)}-frame 1080p video held end to end stays
         `with their fit-size copies at most ${boundMiB.toFixed(0)} MiB; ` +
         `frames held at most ${String(cachedPeak)}; renderer RSS ${(rssStart / 1024).toFixed(0)} MiB after the first frame, peak ${(rssPeak / 1024).toFixed(0)} MiB ` +
         `over ${String(2 * (MEMORY_FRAMES - 1))} steps; peak JS heap ${(heapPeak / 2 ** 20).toFixed(1)} MiB; longest key→painted ${f1(Math.max(forward.stall, backward.stall))} ms; ` +
-        `wrong stamps ${String(forward.wrong + backward.wrong)}`,
+        `wrong stamps ${String(forward.wrong + backward.wrong)}; frames served by ${servedBy}`,
     );
     expect(forward.wrong + backward.wrong).toBe(0);
     expect(cachedPeak).toBeLessThanOrEqual(capacity);

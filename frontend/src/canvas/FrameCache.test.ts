@@ -258,15 +258,20 @@ describe("motion-aware prefetching", () => {
     const drain = async () => {
       while (l.pending.size > 0) await l.finish(...[...l.pending.keys()]);
     };
-    for (let t = 0; t < 120; t += 5) {
-      cache.setMotion({ direction: 1, step: 5, playing: false });
+    // The cursor set again once its frame landed, as the player does once it is painted.
+    const visit = async (t: number) => {
       void cache.setCursor(t).catch(() => undefined);
       await drain();
+      void cache.setCursor(t).catch(() => undefined);
+      await drain();
+    };
+    for (let t = 0; t < 120; t += 5) {
+      cache.setMotion({ direction: 1, step: 5, playing: false });
+      await visit(t);
       expect(cache.cachedIndices.length).toBeLessThanOrEqual(cache.capacity);
     }
     cache.setMotion({ direction: -1, step: 1, playing: true });
-    void cache.setCursor(100).catch(() => undefined);
-    await drain();
+    await visit(100);
     const kept = cache.cachedIndices;
     expect(kept.length).toBeLessThanOrEqual(cache.capacity);
     // Playing backward: the frames ahead (lower indices) are there.
@@ -278,6 +283,7 @@ describe("motion-aware prefetching", () => {
     const cache = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, maxConcurrent: 50, release: l.release });
     void cache.setCursor(50).catch(() => undefined);
     await l.finish(50);
+    void cache.setCursor(50).catch(() => undefined);
     expect(l.pending.has(57)).toBe(true);
     cache.setMotion({ direction: -1, step: 1, playing: false });
     void cache.setCursor(50).catch(() => undefined);
@@ -290,6 +296,7 @@ describe("motion-aware prefetching", () => {
     cache.setMotion({ direction: 1, step: 1, playing: false, held: true });
     void cache.setCursor(50).catch(() => undefined);
     await l.finish(50);
+    void cache.setCursor(50).catch(() => undefined);
     // Only frames ahead: nothing behind is asked for.
     expect([...l.pending.keys()].sort((a, b) => a - b)).toEqual([51, 52, 53, 54]);
     // The decoder is slow: none arrived, and the key moved the cursor twice.
@@ -305,16 +312,23 @@ describe("motion-aware prefetching", () => {
     const c2 = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, maxConcurrent: 8, release: l.release });
     void c2.setCursor(52).catch(() => undefined);
     await l.finish(52);
+    void c2.setCursor(52).catch(() => undefined);
     expect(c2.loadingIndices).toContain(51);
     c2.dispose();
   });
 
-  it("loads a frame nothing asked for yet (a jump) alone, and prefetches once it landed", async () => {
+  it("loads a frame nothing asked for yet (a jump) alone, and prefetches from the next setCursor once it landed", async () => {
     const l = controllableLoader();
     const cache = new FrameCache<FakeBitmap>({ numFrames: 200, load: l.load, window: 10, maxConcurrent: 4, release: l.release });
     void cache.setCursor(120).catch(() => undefined);
     expect([...l.pending.keys()]).toEqual([120]);
+    // Asked for again while it loads (a click's pointerup): still alone.
+    void cache.setCursor(120).catch(() => undefined);
+    expect([...l.pending.keys()]).toEqual([120]);
     await l.finish(120);
+    // Landed: nothing starts until the owner moves the cursor there again (once it is painted).
+    expect([...l.pending.keys()]).toEqual([]);
+    void cache.setCursor(120).catch(() => undefined);
     expect([...l.pending.keys()].sort((a, b) => a - b)).toEqual([118, 119, 121, 122]);
     // A frame already on its way is not a jump: the prefetches go on around it.
     void cache.setCursor(121).catch(() => undefined);

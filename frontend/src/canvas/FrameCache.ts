@@ -131,6 +131,8 @@ export class FrameCache<B = ImageBitmap> {
   private readonly failed = new Set<number>();
   private cursor = 0;
   private pinned: number | null = null;
+  /** The cold cursor frame loading alone (setCursor), until it lands or the cursor moves. */
+  private alone: number | null = null;
   private disposed = false;
   private readonly window: number | null;
   private motion: Motion = { direction: 1, step: 1, playing: false };
@@ -215,8 +217,13 @@ export class FrameCache<B = ImageBitmap> {
     }
     // The player (motion-aware mode): a frame nothing had asked for yet (a jump) is loaded
     // alone, its fetch and decode sharing no core or connection with prefetches, which start
-    // once it has landed (start → pump).
-    const cold = this.window !== null && !this.frames.has(this.cursor) && !this.inFlight.has(this.cursor);
+    // at the next setCursor once it has landed (start).
+    // Asked for again while it loads (a click's pointerup after its pointerdown): still alone.
+    const cold =
+      this.window !== null &&
+      !this.frames.has(this.cursor) &&
+      (!this.inFlight.has(this.cursor) || this.alone === this.cursor);
+    this.alone = cold ? this.cursor : null;
     const wanted = this.fetch(this.cursor);
     if (!cold) this.pump();
     this.evict();
@@ -289,7 +296,10 @@ export class FrameCache<B = ImageBitmap> {
         }
         this.frames.set(index, bitmap);
         this.evict();
-        this.pump();
+        // A jump's frame landed: the prefetches wait for the next setCursor (the player's, once
+        // the frame is painted), so that no decode shares the cores with its first paint.
+        if (this.alone === index) this.alone = null;
+        else this.pump();
         this.stored?.(index);
         return bitmap;
       },
@@ -297,6 +307,7 @@ export class FrameCache<B = ImageBitmap> {
         const current = this.inFlight.get(index);
         if (current?.controller === controller) this.inFlight.delete(index);
         if (controller.signal.aborted) throw abortError();
+        if (this.alone === index) this.alone = null;
         // Remembered so that pump() does not hammer a frame that keeps failing.
         this.failed.add(index);
         if (!this.disposed) this.pump();
@@ -312,6 +323,7 @@ export class FrameCache<B = ImageBitmap> {
   /** Start prefetches, nearest first, while there is a free slot. */
   private pump(): void {
     if (this.disposed) return;
+    if (this.alone !== null && this.inFlight.has(this.alone)) return; // a jump lands first
     const order =
       this.window !== null
         ? motionOrder(this.cursor, this.motion, this.ahead, this.behind, this.numFrames)

@@ -101,6 +101,8 @@ function handWorkers() {
     pool,
     cancelled,
     idOf,
+    /** The frames asked for so far, in order. */
+    asked: () => asked.map((a) => a.url),
     /** The worker's answer for frame t: a bitmap tagged with it. */
     answer: async (t: number) => {
       const id = idOf(t);
@@ -147,8 +149,40 @@ describe("holding a key faster than frames decode", () => {
     player.dispose();
   });
 
+  it("paints a jump's frame at once with the fast filter, and prefetches around it only once it is on screen", async () => {
+    const frames: FrameRequestCallback[] = [];
+    vi.stubGlobal("requestAnimationFrame", (cb: FrameRequestCallback) => frames.push(cb));
+    const main = fakeCanvas(640, 360);
+    const overlay = fakeCanvas(640, 360);
+    const w = handWorkers();
+    const player = new PlayerView({ main: main.canvas, overlay: overlay.canvas }, {
+      video: { width: 1920, height: 1080, numFrames: 600, fps: 30 },
+      frameUrl: (t) => `/f/${String(t)}`,
+      decoders: w.pool,
+    });
+    player.show(400);
+    player.show(400); // the click's pointerup asks again
+    expect(w.asked()).toEqual(["/f/400"]);
+    await w.answer(400);
+    expect(player.shownFrame).toBe(400);
+    expect(main.ctx.imageSmoothingQuality).toBe("low");
+    expect(w.asked()).toEqual(["/f/400"]);
+    // The browser paints (the animation frame, then afterPaint's message): the prefetches start.
+    for (const cb of frames.splice(0)) cb(performance.now());
+    await vi.waitFor(() => {
+      expect(w.asked()).toContain("/f/401");
+    });
+    await new Promise((r) => setTimeout(r, 150));
+    expect(main.ctx.imageSmoothingQuality).toBe("high"); // drawn again at full quality (settle)
+    expect(player.shownFrame).toBe(400);
+    player.dispose();
+  });
+
   it("draws a frame shown during the hold at full quality once the player is idle", async () => {
-    vi.stubGlobal("requestAnimationFrame", () => 1);
+    // Animation frames run (a frame waited for starts its prefetches once painted: afterPaint).
+    vi.stubGlobal("requestAnimationFrame", (cb: FrameRequestCallback) => setTimeout(() => {
+      cb(performance.now());
+    }, 0));
     const main = fakeCanvas(640, 360);
     const overlay = fakeCanvas(640, 360);
     const w = handWorkers();
@@ -158,7 +192,11 @@ describe("holding a key faster than frames decode", () => {
       decoders: w.pool,
     });
     player.show(0);
-    for (const t of [0, 1, 2, 3]) await w.answer(t);
+    await w.answer(0);
+    await vi.waitFor(() => {
+      expect(w.idOf(3)).toBeGreaterThan(0);
+    });
+    for (const t of [1, 2, 3]) await w.answer(t);
     player.show(1, { direction: 1, step: 1 }); // within IDLE_MS of show(0): a held key
     expect(player.shownFrame).toBe(1);
     expect(main.ctx.imageSmoothingQuality).toBe("low");

@@ -348,7 +348,14 @@ export class PlayerView {
     this.setWaiting(true);
     this.cache.setCursor(index).then(
       (frame) => {
-        if (this.wanted === index && !this.disposed) this.paint(frame, index, performance.now() - this.lastAsked < IDLE_MS);
+        // A frame waited for (a jump, or a key faster than the decoder) is drawn at once with the
+        // fast filter: its first full-quality draw would build the mipmaps of a new 1080p bitmap
+        // (tens of ms) between the click and the picture; settle() draws it at full quality
+        // IDLE_MS later.
+        if (this.wanted !== index || this.disposed) return;
+        this.paint(frame, index, true);
+        // Prefetching around it starts once it is on screen (FrameCache: a jump loads alone).
+        this.cursorAfterPaint(index);
       },
       (err: unknown) => {
         if (isAbortError(err) || this.wanted !== index || this.disposed) return;
