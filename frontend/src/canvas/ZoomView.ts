@@ -46,6 +46,7 @@ export class ZoomView {
   private drewFast = false;
   private index: number | null = null;
   private placeholder = "";
+  private cssWidth = 0;
   private readonly resizeObserver: ResizeObserver | null = null;
   private readonly onResize: (() => void) | undefined;
   decorate: Decorate | null = null;
@@ -92,9 +93,12 @@ export class ZoomView {
     return { width: this.canvas.width, height: this.canvas.height };
   }
 
+  /**
+   * Canvas px per CSS px, as of the last resize (the ResizeObserver's): read at every paint, it
+   * must not ask for the layout (getBoundingClientRect would lay out the page the key changed).
+   */
   get dpr(): number {
-    const rect = this.canvas.getBoundingClientRect();
-    return rect.width > 0 ? this.canvas.width / rect.width : 1;
+    return this.cssWidth > 0 ? this.canvas.width / this.cssWidth : 1;
   }
 
   get frameIndex(): number | null {
@@ -107,6 +111,7 @@ export class ZoomView {
 
   resize(): void {
     const rect = this.canvas.getBoundingClientRect();
+    this.cssWidth = rect.width;
     const store = backingStoreSize(
       { width: rect.width, height: rect.height },
       typeof window === "undefined" ? 1 : window.devicePixelRatio,

@@ -54,4 +54,24 @@ describe("afterPaint", () => {
     await tick();
     expect(got).toEqual([3, 4]);
   });
+
+  it("with a minimum gap, delivers a value coming sooner once the gap is over, and only the latest", async () => {
+    const loop = frameLoop();
+    const got: number[] = [];
+    const deliver = afterPaintLatest((v: number) => got.push(v), 60);
+    deliver(1);
+    loop.paint();
+    await tick();
+    expect(got).toEqual([1]);
+    // Repeats within the gap: nothing is asked of the browser until it is over.
+    deliver(2);
+    deliver(3);
+    loop.paint();
+    await tick();
+    expect(got).toEqual([1]);
+    await new Promise((r) => setTimeout(r, 70));
+    loop.paint();
+    await tick();
+    expect(got).toEqual([1, 3]);
+  });
 });

@@ -16,18 +16,28 @@ export function afterPaint(fn: () => void): void {
 
 /**
  * `deliver` called with the latest value once after the next paint, however many values come
- * before it (key repeats faster than the page around the frame re-renders).
+ * before it (key repeats faster than the page around the frame re-renders). With `minGapMs`, at
+ * most once in that long: a value coming sooner after a delivery waits out the gap (a held key's
+ * 30 repeats a second re-render the page around the frame 1000 / minGapMs times a second), and
+ * the last value is always delivered.
  */
-export function afterPaintLatest<T>(deliver: (value: T) => void): (value: T) => void {
+export function afterPaintLatest<T>(deliver: (value: T) => void, minGapMs = 0): (value: T) => void {
   let pending = false;
   let latest: T;
+  let last = -Infinity;
+  const run = () => {
+    afterPaint(() => {
+      pending = false;
+      last = performance.now();
+      deliver(latest);
+    });
+  };
   return (value: T) => {
     latest = value;
     if (pending) return;
     pending = true;
-    afterPaint(() => {
-      pending = false;
-      deliver(latest);
-    });
+    const wait = last + minGapMs - performance.now();
+    if (wait > 0) setTimeout(run, wait);
+    else run();
   };
 }

@@ -22,6 +22,8 @@ import { AssistTools } from "./AssistTools";
 import { ConflictDialog } from "./ConflictDialog";
 
 const ZOOM_STEP = 1.5;
+/** The page around the frame re-renders at most this often while the frame moves (afterPaintLatest). */
+const PAGE_GAP_MS = 100;
 const REFUSALS: Record<Refusal, string> = {
   "query-frame": "This is the query frame: its point defines the track and stays where it is.",
   outside: "That is outside the frame.",
@@ -72,13 +74,16 @@ export function RefineWorkbench({
     controls.current?.setTracks([{ id: assignment.track_id, colour: trackColour(0), xs, ys, vis, provenance }], assignment.track_id);
   }, [editor, assignment.track_id]);
 
+  // The page around the frame (counter, timeline cursor, readouts) follows the frame after it is
+  // painted, at most every PAGE_GAP_MS: while a key is held it re-renders 10 times a second, not
+  // 30, leaving the cores to the frames (the picture itself moves at every repeat).
   const frameAfterPaint = useMemo(
     () =>
       afterPaintLatest((t: number) => {
         startTransition(() => {
           setFrame(t);
         });
-      }),
+      }, PAGE_GAP_MS),
     [],
   );
   const go = useCallback(
@@ -223,7 +228,7 @@ export function RefineWorkbench({
           setShown(t);
           if (playing) setFrame(t);
         });
-      }),
+      }, PAGE_GAP_MS),
     [],
   );
   const onDrawn = useCallback(
