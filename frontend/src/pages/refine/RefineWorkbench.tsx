@@ -302,6 +302,10 @@ export function RefineWorkbench({
           {offline && status.state !== "saved" ? " (started offline)" : ""}
         </div>
         <div className="refine-submit">
+          {/* Beside the button it explains: on screen at every size (the side panel scrolls). */}
+          <span className="small muted" data-testid="viewed-count">
+            Viewed {viewed.size} of {T} frames{allViewed && !submitted ? " — ready to submit" : ""}
+          </span>
           {submitted ? (
             <>
               <span className="submitted-badge">Submitted</span>
@@ -433,9 +437,6 @@ export function RefineWorkbench({
               Shortcuts (?)
             </button>
           </div>
-          <p className="small muted" data-testid="viewed-count">
-            Viewed {viewed.size} of {T} frames{allViewed ? " — ready to submit" : ""}
-          </p>
           {hint && (
             <p className="hint small" role="status">
               {hint}
