@@ -112,6 +112,15 @@ function handWorkers() {
   };
 }
 
+/** A player on a 640×360 canvas whose frames come from handWorkers(). */
+function handPlayer(video: { width: number; height: number; numFrames: number; fps: number }) {
+  const main = fakeCanvas(640, 360);
+  const overlay = fakeCanvas(640, 360);
+  const w = handWorkers();
+  const player = new PlayerView({ main: main.canvas, overlay: overlay.canvas }, { video, frameUrl: (t) => `/f/${String(t)}`, decoders: w.pool });
+  return { main, w, player };
+}
+
 describe("holding a key faster than frames decode", () => {
   afterEach(() => {
     vi.unstubAllGlobals();
@@ -119,14 +128,7 @@ describe("holding a key faster than frames decode", () => {
 
   it("stops waiting for frames the cursor passed and shows those that still arrive on the way", async () => {
     vi.stubGlobal("requestAnimationFrame", () => 1);
-    const main = fakeCanvas(640, 360);
-    const overlay = fakeCanvas(640, 360);
-    const w = handWorkers();
-    const player = new PlayerView({ main: main.canvas, overlay: overlay.canvas }, {
-      video: { width: 640, height: 360, numFrames: 100, fps: 30 },
-      frameUrl: (t) => `/f/${String(t)}`,
-      decoders: w.pool,
-    });
+    const { main, w, player } = handPlayer({ width: 640, height: 360, numFrames: 100, fps: 30 });
     player.show(0);
     await w.answer(0);
     expect(player.shownFrame).toBe(0);
@@ -152,14 +154,7 @@ describe("holding a key faster than frames decode", () => {
   it("paints a jump's frame at once with the fast filter, and prefetches around it only once it is on screen", async () => {
     const frames: FrameRequestCallback[] = [];
     vi.stubGlobal("requestAnimationFrame", (cb: FrameRequestCallback) => frames.push(cb));
-    const main = fakeCanvas(640, 360);
-    const overlay = fakeCanvas(640, 360);
-    const w = handWorkers();
-    const player = new PlayerView({ main: main.canvas, overlay: overlay.canvas }, {
-      video: { width: 1920, height: 1080, numFrames: 600, fps: 30 },
-      frameUrl: (t) => `/f/${String(t)}`,
-      decoders: w.pool,
-    });
+    const { main, w, player } = handPlayer({ width: 1920, height: 1080, numFrames: 600, fps: 30 });
     player.show(400);
     player.show(400); // the click's pointerup asks again
     expect(w.asked()).toEqual(["/f/400"]);
@@ -183,14 +178,7 @@ describe("holding a key faster than frames decode", () => {
     vi.stubGlobal("requestAnimationFrame", (cb: FrameRequestCallback) => setTimeout(() => {
       cb(performance.now());
     }, 0));
-    const main = fakeCanvas(640, 360);
-    const overlay = fakeCanvas(640, 360);
-    const w = handWorkers();
-    const player = new PlayerView({ main: main.canvas, overlay: overlay.canvas }, {
-      video: { width: 1920, height: 1080, numFrames: 100, fps: 30 },
-      frameUrl: (t) => `/f/${String(t)}`,
-      decoders: w.pool,
-    });
+    const { main, w, player } = handPlayer({ width: 1920, height: 1080, numFrames: 100, fps: 30 });
     player.show(0);
     await w.answer(0);
     await vi.waitFor(() => {
