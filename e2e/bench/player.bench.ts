@@ -296,10 +296,14 @@ interface KeyTiming {
   toPaint: number;
   /** a heap sample (a CDP call) was under way between the send and the paint. */
   heapSample: boolean;
+  /** Which repeat of the hold it was (1 = the first). */
+  key: number;
+  /** When the page got it, wall clock (ms since the epoch): to match with the machine's logs. */
+  wall: number;
 }
 
 const describeTiming = (k: KeyTiming) =>
-  `${f1(k.total)} (send→event ${f1(k.toEvent)}, →page ${f1(k.toPage)}, →drawn ${f1(k.toDraw)}, →painted ${f1(k.toPaint)}${k.heapSample ? ", heap sample" : ""})`;
+  `${f1(k.total)} (key ${String(k.key)} at ${new Date(k.wall).toISOString().slice(11, 23)}, send→event ${f1(k.toEvent)}, →page ${f1(k.toPage)}, →drawn ${f1(k.toDraw)}, →painted ${f1(k.toPaint)}${k.heapSample ? ", heap sample" : ""})`;
 
 /** Hold `key` (a keydown repeat every REPEAT_MS) until frame `to` is asked for. */
 async function hold(
@@ -359,6 +363,8 @@ async function hold(
       toDraw: d ? d.drawnAt - k.at : Infinity,
       toPaint: d ? d.paintedAt - d.drawnAt : Infinity,
       heapSample: samples.some(([a, b]) => (a ?? 0) < end && (b ?? 0) > s),
+      key: i + 1,
+      wall: origin + k.at,
     });
   });
   const painted = new Set(drawn.map((d) => d.frame));
