@@ -1,7 +1,7 @@
 """nginx in front of the e2e server, as docker-compose runs it (deploy/nginx.conf: nginx serves
 frames itself after the app's frame-access check), for the browser benchmarks: start-server.sh
 runs this with TRACKLABEL_E2E_PROXY=nginx. The configuration is the one the backend's tests
-run (tests/servers.py: local_proxy_conf); nginx runs in the foreground until it is stopped.
+run (tests/servers.py: proxy_command); nginx runs in the foreground until it is stopped.
 
 usage: nginx-proxy.py PORT UPSTREAM_PORT MEDIA_DIR TMP_DIR
 """
@@ -12,7 +12,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "backend"))
 
-from tests.servers import local_proxy_conf, nginx_binary
+from tests.servers import nginx_binary, proxy_command
 
 
 def main() -> None:
@@ -22,10 +22,8 @@ def main() -> None:
     if nginx is None:
         sys.exit("nginx-proxy: nginx is not installed (apt-get install nginx)")
     tmp.mkdir(parents=True, exist_ok=True)
-    conf = tmp / "nginx.conf"
-    conf.write_text(local_proxy_conf([upstream], port, media.resolve(), tmp))
-    logs = f"daemon off; error_log {tmp / 'error.log'};"
-    os.execv(nginx, [nginx, "-p", str(tmp), "-c", str(conf), "-g", logs])
+    command = proxy_command(nginx, [upstream], port, media.resolve(), tmp)
+    os.execv(nginx, command)
 
 
 if __name__ == "__main__":

@@ -223,6 +223,17 @@ def local_proxy_conf(upstreams: list[int], port: int, media_root: Path, tmp: Pat
     return conf
 
 
+def proxy_command(
+    nginx: str, upstreams: list[int], port: int, media_root: Path, tmp: Path
+) -> list[str]:
+    """Write local_proxy_conf to ``tmp``/nginx.conf; the command running nginx on it in the
+    foreground (its error log in ``tmp``). Also e2e/nginx-proxy.py's, for the benchmarks."""
+    conf = tmp / "nginx.conf"
+    conf.write_text(local_proxy_conf(upstreams, port, media_root, tmp))
+    logs = f"daemon off; error_log {tmp / 'error.log'};"
+    return [nginx, "-p", str(tmp), "-c", str(conf), "-g", logs]
+
+
 @contextmanager
 def running_proxy(
     upstreams: list[int], media_root: Path, tmp: Path, timeout: float = 30.0
@@ -233,18 +244,8 @@ def running_proxy(
     if nginx is None:
         raise RuntimeError("nginx is not installed")
     port = free_port()
-    conf = tmp / "nginx.conf"
-    conf.write_text(local_proxy_conf(upstreams, port, media_root, tmp))
     proc = subprocess.Popen(
-        [
-            nginx,
-            "-p",
-            str(tmp),
-            "-c",
-            str(conf),
-            "-g",
-            f"daemon off; error_log {tmp / 'error.log'};",
-        ],
+        proxy_command(nginx, upstreams, port, media_root, tmp),
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
