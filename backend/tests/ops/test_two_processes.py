@@ -513,6 +513,10 @@ def test_behind_the_proxy_of_docker_compose(deployment: Deployment, tmp_path: Pa
             (outsider, f"{frame}/0", 403, "forbidden"),
             (w, f"{frame}/{FRAMES}", 404, "frame_out_of_range"),
             (w, "/api/videos/999999/frames/0", 404, "not_found"),
+            # ids past nginx's pattern go to the app, which answers them itself
+            (w, "/api/videos/2147483647/frames/0", 404, "not_found"),
+            (w, "/api/videos/999999999999/frames/0", 422, "invalid_request"),
+            (w, f"{frame}/99999999999", 422, "invalid_request"),
         ):
             for _ in range(2):
                 r = who.call(0, "GET", path)
